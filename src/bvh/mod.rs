@@ -1,0 +1,1 @@
+//! Traversal of a caller-supplied BVH in obvhs's `Bvh2` node layout (work in progress).
