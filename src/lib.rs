@@ -33,5 +33,6 @@ pub mod optics;
 #[cfg(feature = "capi")]
 pub mod capi;
 
+pub use bvh::{Bvh, BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
 pub use geometry::*;
 pub use optics::*;

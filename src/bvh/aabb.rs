@@ -1,0 +1,169 @@
+use glam::Vec3;
+
+/// Unit roundoff of f32, u = 2^-24.
+const UNIT_ROUNDOFF: f32 = f32::EPSILON * 0.5;
+
+/// pbrt's γ(3) = 3u / (1 - 3u): the relative error bound of a slab distance (o - b) * (1/d).
+const GAMMA3: f32 = 3.0 * UNIT_ROUNDOFF / (1.0 - 3.0 * UNIT_ROUNDOFF);
+
+/// Ize 2013, "Robust BVH Ray Traversal": scaling t_far by 1 + 2γ(3) makes the slab test
+/// conservative (a box the exact ray touches is never culled by rounding).
+///
+/// ```
+/// let s = whitted::bvh::SLAB_FAR_SCALE;
+/// assert!(s > 1.0 && s < 1.0 + 4.0 * f32::EPSILON);
+/// ```
+pub const SLAB_FAR_SCALE: f32 = 1.0 + 2.0 * GAMMA3;
+
+/// The same padding for negative distances (moves them toward +infinity).
+const SLAB_FAR_SCALE_NEG: f32 = 1.0 - 2.0 * GAMMA3;
+
+/// Grows an upper bound `t` by 2γ(3) relative, toward +infinity (NaN stays NaN).
+#[inline(always)]
+pub(super) fn pad_far(t: f32) -> f32 {
+    if t > 0.0 {
+        t * SLAB_FAR_SCALE
+    } else {
+        t * SLAB_FAR_SCALE_NEG
+    }
+}
+
+/// The componentwise reciprocal `1 / dir` used by [`ray_aabb`]; `±0.0` gives `±inf`
+/// (IEEE division, so the sign of a `-0.0` component is kept).
+///
+/// ```
+/// use whitted::{bvh::inv_dir, Vec3};
+/// let i = inv_dir(Vec3::new(2.0, -0.0, 0.0));
+/// assert_eq!(i.x, 0.5);
+/// assert_eq!(i.y, f32::NEG_INFINITY);
+/// assert_eq!(i.z, f32::INFINITY);
+/// ```
+#[inline]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+pub fn inv_dir(dir: Vec3) -> Vec3 {
+    Vec3::new(1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z)
+}
+
+/// Conservative ray/box slab test (Kay & Kajiya 1986 slabs; Ize 2013 robust far bound).
+///
+/// Returns the entry distance `max(t_min, t_near)` when the segment `[t_min, t_max]` of
+/// `origin + t * dir` overlaps the box `[min, max]`, else `None`. `inv_dir` is
+/// [`inv_dir`]`(dir)`. Boundaries count as inside.
+///
+/// Robustness:
+/// - `t_far` (and `t_max`) are scaled by [`SLAB_FAR_SCALE`], so rounding never culls a box
+///   the exact ray touches;
+/// - a slab distance that is NaN (`0 * inf`: a ray parallel to an axis whose origin lies
+///   exactly on the slab plane, including `-0.0` direction components) or a NaN box coordinate
+///   imposes no constraint on that axis, so the test errs toward "hit";
+/// - an inverted box (`min > max` on an axis, like obvhs's `Aabb::INVALID`) is empty and is
+///   missed (unless it is inverted by less than the padding);
+/// - a NaN `t_min` or `t_max` gives `None`.
+///
+/// Comparisons are explicit (not `f32::min`/SIMD min), so the result is the same bits on
+/// every instruction set.
+///
+/// ```
+/// use whitted::{bvh::{inv_dir, ray_aabb}, Vec3};
+/// let (o, d) = (Vec3::new(-2.0, 0.5, 0.5), Vec3::X);
+/// let inv = inv_dir(d);
+/// assert_eq!(ray_aabb(o, inv, 0.0, f32::INFINITY, Vec3::ZERO, Vec3::ONE), Some(2.0));
+/// assert_eq!(ray_aabb(o, inv, 0.0, 1.0, Vec3::ZERO, Vec3::ONE), None); // segment too short
+/// // Origin exactly on the y = 0 face, moving along it: 0 * inf = NaN is handled.
+/// let on_face = Vec3::new(-2.0, 0.0, 0.5);
+/// assert_eq!(ray_aabb(on_face, inv, 0.0, f32::INFINITY, Vec3::ZERO, Vec3::ONE), Some(2.0));
+/// ```
+#[inline]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+pub fn ray_aabb(
+    origin: Vec3,
+    inv_dir: Vec3,
+    t_min: f32,
+    t_max: f32,
+    min: Vec3,
+    max: Vec3,
+) -> Option<f32> {
+    let mut t0 = t_min;
+    let mut t1 = pad_far(t_max);
+    let axes = [
+        (origin.x, inv_dir.x, min.x, max.x),
+        (origin.y, inv_dir.y, min.y, max.y),
+        (origin.z, inv_dir.z, min.z, max.z),
+    ];
+    for (o, inv, lo, hi) in axes {
+        // Pick the entry plane by the sign of 1/d (pbrt's dirIsNeg), not by comparing the two
+        // distances: with a parallel ray on a face one distance is NaN and cannot be ordered.
+        let (entry, exit) = if inv.is_sign_negative() {
+            (hi, lo)
+        } else {
+            (lo, hi)
+        };
+        let near = (entry - o) * inv;
+        let far = pad_far((exit - o) * inv);
+        // A NaN distance fails both comparisons and leaves the interval unchanged.
+        if near > t0 {
+            t0 = near;
+        }
+        if far < t1 {
+            t1 = far;
+        }
+    }
+    if t0 <= t1 {
+        Some(t0)
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scale_is_ize_bound() {
+        // 1 + 2γ(3) = 1 + 6u/(1-3u) with u = 2^-24, computed in f64.
+        let u = 2f64.powi(-24);
+        let exact = 1.0 + 6.0 * u / (1.0 - 3.0 * u);
+        assert_eq!(SLAB_FAR_SCALE, exact as f32);
+        assert_eq!(SLAB_FAR_SCALE.to_bits(), 0x3f80_0003);
+    }
+
+    #[test]
+    fn negative_zero_and_parallel_rays() {
+        let inv = inv_dir(Vec3::new(-0.0, 0.0, -1.0));
+        let o = Vec3::new(0.0, 1.0, 5.0); // on the x = 0 and y = 1 faces
+        let hit = ray_aabb(o, inv, 0.0, f32::INFINITY, Vec3::ZERO, Vec3::ONE);
+        assert_eq!(hit, Some(4.0));
+        // Parallel and outside the y slab: miss.
+        let o = Vec3::new(0.5, 1.5, 5.0);
+        assert_eq!(
+            ray_aabb(o, inv, 0.0, f32::INFINITY, Vec3::ZERO, Vec3::ONE),
+            None
+        );
+    }
+
+    #[test]
+    fn nan_box_is_entered_inverted_box_missed() {
+        let inv = inv_dir(Vec3::X);
+        let o = Vec3::new(-1.0, 0.5, 0.5);
+        let nan = Vec3::new(f32::NAN, 0.0, 0.0);
+        assert_eq!(ray_aabb(o, inv, 0.0, 9.0, nan, Vec3::ONE), Some(0.0));
+        assert_eq!(ray_aabb(o, inv, 0.0, 9.0, Vec3::ONE, Vec3::ZERO), None);
+        assert_eq!(ray_aabb(o, inv, f32::NAN, 9.0, Vec3::ZERO, Vec3::ONE), None);
+        assert_eq!(ray_aabb(o, inv, 0.0, f32::NAN, Vec3::ZERO, Vec3::ONE), None);
+    }
+
+    #[test]
+    fn far_bound_is_padded() {
+        // A ray that leaves the box one ulp before t_min would be culled without padding.
+        let inv = inv_dir(Vec3::X);
+        let o = Vec3::ZERO;
+        let t_min = f32::from_bits(1.0f32.to_bits() + 1);
+        assert_eq!(
+            ray_aabb(o, inv, t_min, 2.0, Vec3::ZERO, Vec3::ONE),
+            Some(t_min)
+        );
+        let t_min = f32::from_bits(1.0f32.to_bits() + 8);
+        assert_eq!(ray_aabb(o, inv, t_min, 2.0, Vec3::ZERO, Vec3::ONE), None);
+    }
+}

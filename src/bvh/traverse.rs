@@ -1,0 +1,247 @@
+use super::aabb::{inv_dir, pad_far, ray_aabb};
+use super::node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
+use crate::{Hit, Ray};
+
+/// A borrowed binary BVH: obvhs's `Bvh2::nodes` and `Bvh2::primitive_indices`, not copied.
+///
+/// `nodes[0]` is the root (an empty `nodes` is an empty scene). Leaves name primitives through
+/// `primitive_indices`; the queries hand the caller those *original* primitive ids.
+///
+/// ```
+/// use whitted::{bvh::{build_bvh, BuildQuality}, Vec3};
+/// let tris = [[Vec3::ZERO, Vec3::X, Vec3::Y]];
+/// let owned = build_bvh(&tris, &[(Vec3::new(0.0, 0.0, -5.0), 1.0)], BuildQuality::Medium);
+/// let bvh = owned.as_bvh();
+/// assert_eq!(bvh.validate(2), Ok(()));
+/// assert_eq!(bvh.nodes.len(), 3); // a root and two single-primitive leaves
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Bvh<'a> {
+    /// The nodes; `nodes[0]` is the root.
+    pub nodes: &'a [BvhNode],
+    /// Leaf slots to original primitive ids.
+    pub primitive_indices: &'a [u32],
+}
+
+/// One entry of the traversal stack: a node to visit and its box entry distance.
+#[derive(Clone, Copy)]
+struct Pending {
+    node: u32,
+    t_entry: f32,
+}
+
+impl<'a> Bvh<'a> {
+    /// Borrows `nodes` and `primitive_indices` (no check: see [`Bvh::validate`]).
+    ///
+    /// ```
+    /// use whitted::bvh::Bvh;
+    /// let empty = Bvh::new(&[], &[]);
+    /// assert_eq!(empty.validate(0), Ok(()));
+    /// ```
+    #[inline]
+    pub const fn new(nodes: &'a [BvhNode], primitive_indices: &'a [u32]) -> Self {
+        Self {
+            nodes,
+            primitive_indices,
+        }
+    }
+
+    /// The box of the node at `index`, if it exists.
+    #[inline(always)]
+    fn child(&self, index: usize) -> Result<&'a BvhNode, BvhError> {
+        self.nodes.get(index).ok_or(BvhError::ChildOutOfRange)
+    }
+
+    /// The slice of `primitive_indices` a leaf covers.
+    #[inline(always)]
+    pub(super) fn leaf_prims(&self, node: &BvhNode) -> Result<&'a [u32], BvhError> {
+        let start = node.first_index as usize;
+        let end = start
+            .checked_add(node.prim_count as usize)
+            .ok_or(BvhError::LeafOutOfRange)?;
+        self.primitive_indices
+            .get(start..end)
+            .ok_or(BvhError::LeafOutOfRange)
+    }
+
+    /// Front-to-back walk over the leaves whose boxes the segment `(ray.t_min, t_max)`
+    /// overlaps, where `t_max` starts at `ray.t_max` and `on_prim(prim_id, &mut t_max)` may
+    /// shrink it. Stops with `Ok(true)` as soon as `on_prim` returns true.
+    ///
+    /// Bounded on any input: at most `nodes.len()` node visits (then `Cycle`), a fixed stack
+    /// (then `StackOverflow`), every index checked.
+    #[inline(always)]
+    fn walk<F: FnMut(u32, &mut f32) -> bool>(
+        &self,
+        ray: &Ray,
+        mut on_prim: F,
+    ) -> Result<bool, BvhError> {
+        let Some(root) = self.nodes.first() else {
+            return Ok(false);
+        };
+        if !ray.is_valid() {
+            return Ok(false);
+        }
+        let origin = ray.origin;
+        let inv = inv_dir(ray.dir);
+        let t_min = ray.t_min;
+        let mut t_max = ray.t_max;
+        let test = |node: &BvhNode, t_max: f32| -> Option<f32> {
+            ray_aabb(origin, inv, t_min, t_max, node.aabb_min(), node.aabb_max())
+        };
+        if test(root, t_max).is_none() {
+            return Ok(false);
+        }
+
+        let mut stack = [Pending {
+            node: 0,
+            t_entry: 0.0,
+        }; MAX_TRAVERSAL_DEPTH];
+        let mut len = 0usize;
+        let mut budget = self.nodes.len();
+        let mut current = 0usize;
+        loop {
+            if budget == 0 {
+                return Err(BvhError::Cycle);
+            }
+            budget -= 1;
+            let node = self.child(current)?;
+            if node.is_leaf() {
+                for &prim in self.leaf_prims(node)? {
+                    if on_prim(prim, &mut t_max) {
+                        return Ok(true);
+                    }
+                }
+            } else {
+                let a = node.first_index as usize;
+                let b = a.checked_add(1).ok_or(BvhError::ChildOutOfRange)?;
+                let (node_a, node_b) = (self.child(a)?, self.child(b)?);
+                match (test(node_a, t_max), test(node_b, t_max)) {
+                    (Some(ta), Some(tb)) => {
+                        // Visit the nearer child now, the farther one later (ties: first child).
+                        let (near, far, t_far) = if tb < ta { (b, a, ta) } else { (a, b, tb) };
+                        let slot = stack.get_mut(len).ok_or(BvhError::StackOverflow)?;
+                        // `far` came from a u32 (or u32 + 1 < nodes.len() <= usize::MAX).
+                        *slot = Pending {
+                            node: far as u32,
+                            t_entry: t_far,
+                        };
+                        len += 1;
+                        current = near;
+                        continue;
+                    }
+                    (Some(_), None) => {
+                        current = a;
+                        continue;
+                    }
+                    (None, Some(_)) => {
+                        current = b;
+                        continue;
+                    }
+                    (None, None) => {}
+                }
+            }
+            // Pop the nearest pending node still in front of the (possibly shrunk) t_max.
+            loop {
+                let Some(new_len) = len.checked_sub(1) else {
+                    return Ok(false);
+                };
+                len = new_len;
+                let Some(p) = stack.get(len) else {
+                    return Ok(false);
+                };
+                if test_entry(p.t_entry, t_max) {
+                    current = p.node as usize;
+                    break;
+                }
+            }
+        }
+    }
+
+    /// The nearest hit along `ray`.
+    ///
+    /// `intersect(prim_id, &ray)` receives the original primitive id (the value stored in
+    /// `primitive_indices`) and a copy of `ray` whose `t_max` has shrunk to the closest hit
+    /// found so far. A returned hit counts only if `ray.t_min < hit.t < current t_max` (a NaN
+    /// or out-of-range `t` is ignored), so on equal `t` the first primitive visited wins.
+    /// Returns the id and hit, `Ok(None)` on a miss, an empty BVH or an invalid ray
+    /// ([`Ray::is_valid`]), or the error that stopped the walk on a malformed BVH.
+    ///
+    /// Leaf boxes are tested conservatively ([`ray_aabb`](crate::bvh::ray_aabb)), children
+    /// front to back; the walk is bounded and panic-free even on an unvalidated BVH.
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh, BuildQuality}, Hit, Ray, Vec3};
+    /// // Three unit spheres along -z, intersected as their front planes z = c + r for brevity.
+    /// let spheres = [(Vec3::new(0.0, 0.0, -3.0), 1.0), (Vec3::new(0.0, 0.0, -6.0), 1.0),
+    ///                (Vec3::new(0.0, 0.0, -9.0), 1.0)];
+    /// let owned = build_bvh(&[], &spheres, BuildQuality::Medium);
+    /// let bvh = owned.as_bvh();
+    /// let ray = Ray::new(Vec3::ZERO, -Vec3::Z);
+    /// let hit = bvh.closest_hit(&ray, |id, r| {
+    ///     let (c, radius) = spheres[id as usize];
+    ///     let t = (c.z + radius - r.origin.z) / r.dir.z;
+    ///     (t > r.t_min && t < r.t_max).then(|| Hit { t, ..Hit::default() })
+    /// });
+    /// let (id, h) = hit.unwrap().unwrap();
+    /// assert_eq!((id, h.t), (0, 2.0));
+    /// ```
+    pub fn closest_hit<F: FnMut(u32, &Ray) -> Option<Hit>>(
+        &self,
+        ray: &Ray,
+        mut intersect: F,
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        let mut best: Option<(u32, Hit)> = None;
+        let mut probe = *ray;
+        let t_min = ray.t_min;
+        self.walk(ray, |prim, t_max| {
+            probe.t_max = *t_max;
+            if let Some(hit) = intersect(prim, &probe) {
+                if hit.t > t_min && hit.t < *t_max {
+                    *t_max = hit.t;
+                    best = Some((prim, hit));
+                }
+            }
+            false
+        })?;
+        Ok(best)
+    }
+
+    /// Visits the candidate primitives of `ray` (those in leaves whose boxes overlap the
+    /// segment `(t_min, t_max)`) until `visit(prim_id)` returns true; `Ok(true)` if it did.
+    ///
+    /// `prim_id` is the original primitive id. Every candidate is visited at most once per
+    /// leaf slot, roughly front to back; the visitor does its own intersection. Use it for
+    /// occlusion with early out (return true on the first blocker) or for attenuated shadow
+    /// rays (accumulate transmittance and return false to continue). `Ok(false)` for an empty
+    /// BVH or an invalid ray; the error that stopped the walk on a malformed BVH.
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh, BuildQuality}, Ray, Vec3};
+    /// let spheres = [(Vec3::new(0.0, 0.0, -3.0), 1.0), (Vec3::new(5.0, 0.0, -3.0), 1.0)];
+    /// let owned = build_bvh(&[], &spheres, BuildQuality::Fast);
+    /// let bvh = owned.as_bvh();
+    /// // The segment to z = -1.5 passes through the first sphere's box only.
+    /// let ray = Ray::segment(Vec3::ZERO, -Vec3::Z, 0.0, 1.5);
+    /// let mut seen = Vec::new();
+    /// assert_eq!(bvh.any_hit(&ray, |id| { seen.push(id); false }), Ok(false));
+    /// assert_eq!(seen, [] as [u32; 0]); // box starts at t = 2
+    /// let ray = Ray::segment(Vec3::ZERO, -Vec3::Z, 0.0, 10.0);
+    /// assert_eq!(bvh.any_hit(&ray, |id| { seen.push(id); id == 0 }), Ok(true));
+    /// assert_eq!(seen, [0]);
+    /// ```
+    pub fn any_hit<F: FnMut(u32) -> bool>(
+        &self,
+        ray: &Ray,
+        mut visit: F,
+    ) -> Result<bool, BvhError> {
+        self.walk(ray, |prim, _| visit(prim))
+    }
+}
+
+/// True if a pending node that the ray enters at `t_entry` may still hold a hit before
+/// `t_max` (padded like the slab test, so rounding never culls).
+#[inline(always)]
+fn test_entry(t_entry: f32, t_max: f32) -> bool {
+    t_entry <= pad_far(t_max)
+}
