@@ -7,13 +7,17 @@
 //! triangle, a zero plane normal) gives `None`, never a hit and never a panic.
 
 mod hit;
+mod offset;
 mod plane;
 mod ray;
 mod sphere;
 mod triangle;
 
 pub use hit::Hit;
+pub use offset::{offset_along_normal, offset_ray_origin};
 pub use plane::ray_plane;
 pub use ray::Ray;
 pub use sphere::{ray_sphere, ray_sphere_naive, SphereTest};
-pub use triangle::{ray_triangle, ray_triangle_fast, TriangleTest};
+pub use triangle::{
+    ray_triangle, ray_triangle_fast, ray_triangle_pre, TriangleTest, WatertightRay,
+};

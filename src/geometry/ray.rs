@@ -32,7 +32,12 @@ impl Ray {
     /// ```
     #[inline]
     pub const fn new(origin: Vec3, dir: Vec3) -> Self {
-        Self { origin, dir, t_min: 0.0, t_max: f32::INFINITY }
+        Self {
+            origin,
+            dir,
+            t_min: 0.0,
+            t_max: f32::INFINITY,
+        }
     }
 
     /// A ray over `(t_min, t_max)`.
@@ -44,7 +49,12 @@ impl Ray {
     /// ```
     #[inline]
     pub const fn segment(origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> Self {
-        Self { origin, dir, t_min, t_max }
+        Self {
+            origin,
+            dir,
+            t_min,
+            t_max,
+        }
     }
 
     /// The point `origin + t * dir`.
@@ -75,4 +85,48 @@ impl Ray {
             && !self.t_min.is_nan()
             && !self.t_max.is_nan()
     }
+}
+
+/// The power of two `2^-e` with `e` the binary exponent of `m >= 0`, so that `m * s` lies in
+/// `[1, 2)` for normal `m` (clamped to a finite normal power of two; `m = 0` gives `2^127`).
+/// Multiplying by it is exact (barring underflow of much smaller components), which lets the
+/// intersection routines work at scale 1 when scene coordinates are near `1e±30`.
+#[inline]
+pub(crate) fn pow2_inv_scale(m: f32) -> f32 {
+    let e = (m.to_bits() >> 23) & 0xff;
+    let biased = 254u32.saturating_sub(e).clamp(1, 254);
+    f32::from_bits(biased << 23)
+}
+
+/// Largest absolute component of `v`.
+#[inline]
+pub(crate) fn max_abs(v: Vec3) -> f32 {
+    v.abs().max_element()
+}
+
+/// Exactly rescale `v` by a power of two so its largest component lies in `[1, 2)`, then
+/// normalise. `None` when `v` is zero or not finite.
+#[inline]
+pub(crate) fn normalize_scaled(v: Vec3) -> Option<Vec3> {
+    if !v.is_finite() {
+        return None;
+    }
+    let m = max_abs(v);
+    if m == 0.0 {
+        return None;
+    }
+    let w = v * pow2_inv_scale(m);
+    let len = libm::sqrtf(w.dot(w));
+    let n = w / len;
+    if n.is_finite() {
+        Some(n)
+    } else {
+        None
+    }
+}
+
+/// `t` strictly inside the ray's open interval (false for NaN).
+#[inline]
+pub(crate) fn in_interval(ray: &Ray, t: f32) -> bool {
+    t > ray.t_min && t < ray.t_max
 }

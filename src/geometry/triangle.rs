@@ -1,7 +1,18 @@
+use super::ray::{in_interval, max_abs, normalize_scaled, pow2_inv_scale};
 use crate::{Hit, Ray};
 use glam::Vec3;
 
 /// Which ray/triangle test to use.
+///
+/// ```
+/// use whitted::{Ray, TriangleTest, Vec3};
+/// let ray = Ray::new(Vec3::new(0.25, 0.25, -1.0), Vec3::Z);
+/// let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+/// for test in [TriangleTest::Watertight, TriangleTest::MollerTrumbore] {
+///     let hit = test.intersect(&ray, a, b, c).unwrap();
+///     assert_eq!((hit.t, hit.u, hit.v), (1.0, 0.25, 0.25));
+/// }
+/// ```
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum TriangleTest {
@@ -12,14 +23,359 @@ pub enum TriangleTest {
     MollerTrumbore,
 }
 
-/// Watertight ray/triangle intersection (STUB: to be implemented).
-pub fn ray_triangle(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
-    let _ = (ray, a, b, c);
-    None
+impl TriangleTest {
+    /// Intersect with the chosen test: [`ray_triangle`] or [`ray_triangle_fast`].
+    ///
+    /// ```
+    /// use whitted::{Ray, TriangleTest, Vec3};
+    /// let ray = Ray::new(Vec3::new(0.5, 0.0, 1.0), -Vec3::Z);
+    /// let hit = TriangleTest::MollerTrumbore.intersect(&ray, Vec3::ZERO, Vec3::X, Vec3::Y);
+    /// assert_eq!(hit.unwrap().normal, Vec3::Z); // geometric normal, not flipped
+    /// ```
+    #[inline]
+    pub fn intersect(self, ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
+        match self {
+            TriangleTest::Watertight => ray_triangle(ray, a, b, c),
+            TriangleTest::MollerTrumbore => ray_triangle_fast(ray, a, b, c),
+        }
+    }
 }
 
-/// Möller–Trumbore ray/triangle intersection (STUB: to be implemented).
+/// Unit geometric normal `normalize((b-a) x (c-a))`. The edges are rescaled by exact powers of
+/// two first (no overflow at `1e30`, no underflow at `1e-30`); if the f32 cross product still
+/// cancels to zero the edges and cross product are redone in f64. `None` only when the
+/// triangle is degenerate (zero area) at that precision.
+#[inline]
+fn triangle_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
+    let e1 = b - a;
+    let e2 = c - a;
+    let e1s = e1 * pow2_inv_scale(max_abs(e1));
+    let e2s = e2 * pow2_inv_scale(max_abs(e2));
+    if let Some(n) = normalize_scaled(e1s.cross(e2s)) {
+        return Some(n);
+    }
+    // f64: differences of f32 values and products of those are (nearly) exact.
+    let d = |p: Vec3, q: Vec3| {
+        (
+            p.x as f64 - q.x as f64,
+            p.y as f64 - q.y as f64,
+            p.z as f64 - q.z as f64,
+        )
+    };
+    let (ux, uy, uz) = d(b, a);
+    let (vx, vy, vz) = d(c, a);
+    let (nx, ny, nz) = (uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx);
+    let len = libm::sqrt(nx * nx + ny * ny + nz * nz);
+    if !(len > 0.0) || !len.is_finite() {
+        return None;
+    }
+    normalize_scaled(Vec3::new(
+        (nx / len) as f32,
+        (ny / len) as f32,
+        (nz / len) as f32,
+    ))
+}
+
+/// Finish a triangle hit: interval test, barycentric point `w a + u b + v c`, normal.
+#[inline]
+fn triangle_hit(
+    ray: &Ray,
+    t: f32,
+    u: f32,
+    v: f32,
+    w: f32,
+    a: Vec3,
+    b: Vec3,
+    c: Vec3,
+) -> Option<Hit> {
+    if !in_interval(ray, t) {
+        return None;
+    }
+    let normal = triangle_normal(a, b, c)?;
+    let point = a * w + b * u + c * v;
+    if !point.is_finite() || !u.is_finite() || !v.is_finite() {
+        return None;
+    }
+    Some(Hit {
+        t,
+        point,
+        normal,
+        u,
+        v,
+    })
+}
+
+/// The per-ray part of the watertight test of Woop, Benthin and Wald, "Watertight Ray/Triangle
+/// Intersection", JCGT 2(1), 2013: the axis `kz` of the largest direction component, `kx`,
+/// `ky` the next two (swapped when `d[kz] < 0` to keep the winding), and the shear constants
+/// `Sx = d[kx]/d[kz]`, `Sy = d[ky]/d[kz]`, `Sz = 1/d[kz]` that map the ray to the +z axis.
+///
+/// Build it once per ray and pass it to [`ray_triangle_pre`] for every triangle (BVH
+/// traversal). The direction is first rescaled by an exact power of two (`|d[kz]|` in
+/// `[1, 2)`), so tiny or huge directions work; `t` is converted back to units of `dir`.
+/// An invalid ray ([`Ray::is_valid`]) gives a `WatertightRay` for which every test misses.
+///
+/// ```
+/// use whitted::{ray_triangle_pre, Ray, Vec3, WatertightRay};
+/// let ray = Ray::new(Vec3::new(0.2, 0.2, 2.0), Vec3::new(0.0, 0.0, -2.0));
+/// let pre = WatertightRay::new(&ray);
+/// let hit = ray_triangle_pre(&pre, &ray, Vec3::ZERO, Vec3::X, Vec3::Y).unwrap();
+/// assert_eq!(hit.t, 1.0);
+/// assert!(ray_triangle_pre(&pre, &ray, Vec3::X, Vec3::Y, Vec3::Z * 5.0).is_none());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WatertightRay {
+    kx: u8,
+    ky: u8,
+    kz: u8,
+    sx: f32,
+    sy: f32,
+    sz: f32,
+    /// Power of two that converts the sheared-space `t` back to units of `dir`.
+    t_scale: f32,
+    valid: bool,
+}
+
+/// Component `k` (0 = x, 1 = y, otherwise z) of `v`, without indexing.
+#[inline(always)]
+fn axis(v: Vec3, k: u8) -> f32 {
+    match k {
+        0 => v.x,
+        1 => v.y,
+        _ => v.z,
+    }
+}
+
+impl WatertightRay {
+    /// Precompute the ray's axis permutation and shear (Woop et al. 2013, section 3).
+    ///
+    /// ```
+    /// use whitted::{Ray, Vec3, WatertightRay};
+    /// let pre = WatertightRay::new(&Ray::new(Vec3::ZERO, Vec3::new(0.0, -0.0, -3.0)));
+    /// # let _ = pre;
+    /// ```
+    #[inline]
+    pub fn new(ray: &Ray) -> Self {
+        let valid = ray.is_valid();
+        let d0 = if valid { ray.dir } else { Vec3::Z };
+        let sd = pow2_inv_scale(max_abs(d0));
+        let d = d0 * sd;
+        let m = d.abs();
+        // Largest component (first of equals wins, as in pbrt's MaxComponentIndex).
+        let kz: u8 = if m.x >= m.y {
+            if m.x >= m.z {
+                0
+            } else {
+                2
+            }
+        } else if m.y >= m.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = if kz == 2 { 0 } else { kz + 1 };
+        let mut ky = if kx == 2 { 0 } else { kx + 1 };
+        let dz = axis(d, kz);
+        if dz < 0.0 {
+            core::mem::swap(&mut kx, &mut ky);
+        }
+        Self {
+            kx,
+            ky,
+            kz,
+            sx: axis(d, kx) / dz,
+            sy: axis(d, ky) / dz,
+            sz: 1.0 / dz,
+            t_scale: sd,
+            valid,
+        }
+    }
+
+    /// The vertex relative to the ray origin, permuted to (kx, ky, kz).
+    #[inline(always)]
+    fn permute(&self, p: Vec3) -> Vec3 {
+        Vec3::new(axis(p, self.kx), axis(p, self.ky), axis(p, self.kz))
+    }
+}
+
+/// Watertight ray/triangle intersection (Woop, Benthin and Wald, JCGT 2013), from a
+/// precomputed [`WatertightRay`] that must have been built from `ray`.
+///
+/// The vertices are translated to the ray origin and sheared so the ray is the +z axis; the
+/// 2D edge functions `U, V, W` of the sheared vertices decide inclusion. An edge shared by two
+/// triangles gives bit-for-bit opposite edge functions in both, and a value that is exactly 0
+/// (or, beyond the paper, subnormal or overflowing: coordinates near `1e±20` and beyond) is
+/// recomputed in f64, where the products of f32 values are exact, so every sign is exact.
+/// Zero counts as inside for both neighbours: a ray through a shared edge or vertex of a
+/// closed mesh hits at least one of its triangles, and never slips through. Both windings hit
+/// (no back-face culling). There is no determinant epsilon: only `det = U + V + W == 0` (the
+/// ray in the triangle's plane, or a degenerate triangle) is rejected, so a triangle `1e-8`
+/// across is hit; an exactly degenerate (zero-area) triangle gives `None`.
+///
+/// Returns `t` in `(t_min, t_max)` (units of `dir`), `u`, `v` the barycentrics of `b` and `c`,
+/// the point `(1-u-v) a + u b + v c` and the normal `normalize((b-a) x (c-a))` (not flipped).
+///
+/// ```
+/// use whitted::{ray_triangle_pre, Ray, Vec3, WatertightRay};
+/// let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+/// // Exactly through the shared edge b-c of two triangles: both report it.
+/// let ray = Ray::new(Vec3::new(0.5, 0.5, 1.0), -Vec3::Z);
+/// let pre = WatertightRay::new(&ray);
+/// assert!(ray_triangle_pre(&pre, &ray, a, b, c).is_some());
+/// assert!(ray_triangle_pre(&pre, &ray, Vec3::ONE.with_z(0.0), c, b).is_some());
+/// ```
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+#[inline]
+pub fn ray_triangle_pre(pre: &WatertightRay, ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
+    if !pre.valid || !a.is_finite() || !b.is_finite() || !c.is_finite() {
+        return None;
+    }
+    let o = ray.origin;
+    let pa = pre.permute(a - o);
+    let pb = pre.permute(b - o);
+    let pc = pre.permute(c - o);
+    // Shear and scale (Woop et al., eq. 3); z is kept unsheared until needed.
+    let (ax, ay) = (pa.x - pre.sx * pa.z, pa.y - pre.sy * pa.z);
+    let (bx, by) = (pb.x - pre.sx * pb.z, pb.y - pre.sy * pb.z);
+    let (cx, cy) = (pc.x - pre.sx * pc.z, pc.y - pre.sy * pc.z);
+    // Scaled barycentric coordinates: 2D edge functions (eq. 4).
+    let eu = cx * by - cy * bx;
+    let ev = ax * cy - ay * cx;
+    let ew = bx * ay - by * ax;
+    if eu.is_normal() && ev.is_normal() && ew.is_normal() {
+        if (eu < 0.0 || ev < 0.0 || ew < 0.0) && (eu > 0.0 || ev > 0.0 || ew > 0.0) {
+            return None;
+        }
+        let det = eu + ev + ew;
+        let (az, bz, cz) = (pre.sz * pa.z, pre.sz * pb.z, pre.sz * pc.z);
+        let tt = eu * az + ev * bz + ew * cz;
+        if det.is_normal() && (tt.is_normal() || tt == 0.0) {
+            let rcp = 1.0 / det;
+            let t = tt * rcp * pre.t_scale;
+            return triangle_hit(ray, t, ev * rcp, ew * rcp, eu * rcp, a, b, c);
+        }
+    }
+    // Double-precision fallback (Woop et al., section 3.2): f32 x f32 products are exact in
+    // f64, so the signs of the edge functions are exact.
+    let (ax, ay, bx, by, cx, cy) = (
+        ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64,
+    );
+    let eu = cx * by - cy * bx;
+    let ev = ax * cy - ay * cx;
+    let ew = bx * ay - by * ax;
+    if (eu < 0.0 || ev < 0.0 || ew < 0.0) && (eu > 0.0 || ev > 0.0 || ew > 0.0) {
+        return None;
+    }
+    let det = eu + ev + ew;
+    if det == 0.0 {
+        return None;
+    }
+    let sz = pre.sz as f64;
+    let (az, bz, cz) = (sz * pa.z as f64, sz * pb.z as f64, sz * pc.z as f64);
+    let tt = eu * az + ev * bz + ew * cz;
+    let rcp = 1.0 / det;
+    let t = (tt * rcp) as f32 * pre.t_scale;
+    triangle_hit(
+        ray,
+        t,
+        (ev * rcp) as f32,
+        (ew * rcp) as f32,
+        (eu * rcp) as f32,
+        a,
+        b,
+        c,
+    )
+}
+
+/// Watertight ray/triangle intersection of Woop, Benthin and Wald, "Watertight Ray/Triangle
+/// Intersection", JCGT 2(1), 2013; see [`ray_triangle_pre`] for the details and the
+/// guarantees. This is `ray_triangle_pre(&WatertightRay::new(ray), ray, a, b, c)`; use the
+/// precomputed form when testing one ray against many triangles.
+///
+/// `None` for a miss, an invalid ray, a non-finite vertex or a degenerate triangle.
+///
+/// ```
+/// use whitted::{ray_triangle, Ray, Vec3};
+/// let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+/// let hit = ray_triangle(&Ray::new(Vec3::new(0.25, 0.5, 2.0), -Vec3::Z), a, b, c).unwrap();
+/// assert_eq!((hit.t, hit.u, hit.v), (2.0, 0.25, 0.5));
+/// assert_eq!(hit.point, Vec3::new(0.25, 0.5, 0.0));
+/// assert_eq!(hit.normal, Vec3::Z);
+/// // A triangle 1e-8 across is still hit; a degenerate one never.
+/// let tiny = ray_triangle(&Ray::new(Vec3::new(2e-9, 2e-9, 1.0), -Vec3::Z), a, a + Vec3::X * 1e-8, a + Vec3::Y * 1e-8);
+/// assert!(tiny.is_some());
+/// assert!(ray_triangle(&Ray::new(Vec3::new(0.5, 0.0, 1.0), -Vec3::Z), a, b, b * 2.0).is_none());
+/// ```
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+pub fn ray_triangle(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
+    ray_triangle_pre(&WatertightRay::new(ray), ray, a, b, c)
+}
+
+/// Möller–Trumbore ray/triangle intersection: Möller and Trumbore, "Fast, Minimum Storage
+/// Ray/Triangle Intersection", Journal of Graphics Tools 2(1), 1997 (the fast variant).
+///
+/// With `e1 = b - a`, `e2 = c - a`, `p = d x e2`, `det = e1.p`, `s = o - a`, `q = s x e1`:
+/// `u = s.p / det`, `v = d.q / det`, `t = e2.q / det`, accepted for `u >= 0`, `v >= 0`,
+/// `u + v <= 1`. There is no epsilon: only `det == 0` exactly (ray parallel to the plane or a
+/// degenerate triangle) is rejected, so a triangle `1e-8` across is hit. Same outputs as
+/// [`ray_triangle`] (`t`, barycentrics `u`, `v` of `b` and `c`, point `(1-u-v) a + u b + v c`,
+/// normal `normalize((b-a) x (c-a))`).
+///
+/// Not watertight: `u`, `v` are rounded independently in each triangle, so a ray through a
+/// shared edge or vertex can be rejected by all its triangles (`tests/watertight.rs` measures
+/// how often). `det` overflows for coordinates near `1e13` and beyond (then `None`).
+///
+/// ```
+/// use whitted::{ray_triangle_fast, Ray, Vec3};
+/// let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+/// let hit = ray_triangle_fast(&Ray::new(Vec3::new(0.25, 0.5, 2.0), -Vec3::Z), a, b, c).unwrap();
+/// assert_eq!((hit.t, hit.u, hit.v), (2.0, 0.25, 0.5));
+/// assert!(ray_triangle_fast(&Ray::new(Vec3::new(0.25, 0.5, 2.0), Vec3::X), a, b, c).is_none());
+/// ```
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub fn ray_triangle_fast(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
-    let _ = (ray, a, b, c);
-    None
+    if !ray.is_valid() || !a.is_finite() || !b.is_finite() || !c.is_finite() {
+        return None;
+    }
+    let e1 = b - a;
+    let e2 = c - a;
+    let p = ray.dir.cross(e2);
+    let det = e1.dot(p);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = ray.origin - a;
+    let u = s.dot(p) * inv;
+    if !(u >= 0.0 && u <= 1.0) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = ray.dir.dot(q) * inv;
+    if !(v >= 0.0 && u + v <= 1.0) {
+        return None;
+    }
+    let t = e2.dot(q) * inv;
+    triangle_hit(ray, t, u, v, 1.0 - u - v, a, b, c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_tests_agree_on_a_simple_hit() {
+        let ray = Ray::new(Vec3::new(0.2, 0.3, 1.0), -Vec3::Z);
+        let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+        let w = ray_triangle(&ray, a, b, c).unwrap();
+        let m = ray_triangle_fast(&ray, a, b, c).unwrap();
+        assert_eq!(w.t, 1.0);
+        assert_eq!(m.t, 1.0);
+        assert!((w.u - 0.2).abs() < 1e-7 && (w.v - 0.3).abs() < 1e-7);
+        assert_eq!(w.normal, Vec3::Z);
+        let pre = WatertightRay::new(&ray);
+        assert_eq!(ray_triangle_pre(&pre, &ray, a, b, c), Some(w));
+        assert!(ray_triangle(&ray, a, b, b).is_none());
+        assert!(ray_triangle_fast(&ray, a, b, b).is_none());
+    }
 }
