@@ -1,0 +1,18 @@
+//! Compiles the C side of the FFI tests (`c/*.c`, strict C99, no FMA contraction) against
+//! `include/whitted.h`. The objects reference the `wt_*` symbols, which the linker resolves
+//! from the whitted rlib (its `#[no_mangle]` functions, feature `capi`).
+fn main() {
+    let include = concat!(env!("CARGO_MANIFEST_DIR"), "/../include");
+    println!("cargo:rerun-if-changed=c/wt_calls.c");
+    println!("cargo:rerun-if-changed=../include/whitted.h");
+    cc::Build::new()
+        .file("c/wt_calls.c")
+        .include(include)
+        .std("c99")
+        .flag("-pedantic")
+        .flag("-ffp-contract=off")
+        .warnings(true)
+        .extra_warnings(true)
+        .warnings_into_errors(true)
+        .compile("wt_ffi_calls");
+}
