@@ -140,24 +140,25 @@ pub fn ray_sphere(ray: &Ray, center: Vec3, radius: f32) -> Option<Hit> {
     let c = f.dot(f) - r * r;
     // Citardauq: never subtract nearly equal numbers (RTG 7, eq. 7.9).
     let q = b + libm::copysignf(libm::sqrtf(disc), b);
-    let tau = nearest_root_scaled(ray, c / q, q / a, sd, s)?;
-    let t = tau * sd / s;
+    let (tau, t) = nearest_root_scaled(ray, c / q, q / a, sd as f64 / s as f64)?;
     sphere_hit(t, center, radius, f + d * tau)
 }
 
-/// Convert the two scaled roots to ray units and pick the nearest inside the interval;
-/// returns it in scaled units.
+/// Convert the two scaled roots to ray units (`t = tau * k` with `k` a power of two, applied
+/// in f64 so that no intermediate overflows) and pick the nearest inside the interval;
+/// returns `(tau, t)`.
 #[inline]
-fn nearest_root_scaled(ray: &Ray, tau0: f32, tau1: f32, sd: f32, s: f32) -> Option<f32> {
+fn nearest_root_scaled(ray: &Ray, tau0: f32, tau1: f32, k: f64) -> Option<(f32, f32)> {
     let (near, far) = if tau1 < tau0 {
         (tau1, tau0)
     } else {
         (tau0, tau1)
     };
-    if in_interval(ray, near * sd / s) {
-        Some(near)
-    } else if in_interval(ray, far * sd / s) {
-        Some(far)
+    let (t_near, t_far) = ((near as f64 * k) as f32, (far as f64 * k) as f32);
+    if in_interval(ray, t_near) {
+        Some((near, t_near))
+    } else if in_interval(ray, t_far) {
+        Some((far, t_far))
     } else {
         None
     }
