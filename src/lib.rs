@@ -29,6 +29,7 @@ pub use glam::Vec3;
 pub mod bvh;
 pub mod geometry;
 pub mod optics;
+pub mod trace;
 
 #[cfg(feature = "capi")]
 pub mod capi;

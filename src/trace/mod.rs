@@ -1,0 +1,39 @@
+//! The bounded-depth recursive (Whitted) trace over a caller-supplied scene.
+//!
+//! Colour at a hit, as in the seed:
+//! `(k_R,k_G,k_B)(k_d·L_diffuse + k_a·L_ambient) + k_r·L_reflect + k_t·L_transmit`, with
+//! `L_diffuse = Σ V·I·max(0, cos θ)` (one shadow ray per light) and
+//! `L_ambient = I_ambient·Π(1 − V)`. Reflection and transmission rays are traced exactly like
+//! camera rays, weighted by Fresnel per viewing angle where the material asks for it, and the
+//! ray tree is cut by a depth limit and a contribution threshold; a cut branch contributes the
+//! caller's termination colour instead of being traced.
+//!
+//! The scene is borrowed ([`Scene`]), validated and analysed once ([`Scene::prepare`]) into a
+//! [`PreparedScene`] whose [`Features`] select a trace specialised for what the scene holds:
+//! a scene with no glass pays nothing for refraction, media or attenuated shadows.
+//!
+//! The ray tree is walked iteratively with a fixed-size stack: no recursion, no allocation.
+
+mod background;
+mod camera;
+mod error;
+mod integrator;
+mod intersect;
+mod material;
+mod media;
+mod options;
+mod scene;
+mod shade;
+mod stats;
+
+pub use background::{Background, BackgroundKind};
+pub use camera::{render_rows, Camera};
+pub use error::TraceError;
+pub use integrator::trace;
+pub use material::{Checker, Material, SurfaceFresnel};
+pub use media::MAX_NESTED_MEDIA;
+pub use options::{AmbientMode, SelfOcclusion, Termination, TraceOptions, MAX_DEPTH};
+#[cfg(feature = "obvhs")]
+pub use scene::build_scene_bvh;
+pub use scene::{Features, Light, Plane, PreparedScene, Scene, Sphere, Triangle, NO_MEDIUM};
+pub use stats::TraceStats;

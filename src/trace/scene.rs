@@ -1,0 +1,316 @@
+use super::{Background, Material, TraceError};
+use crate::bvh::Bvh;
+use glam::Vec3;
+
+/// Marks "no medium" where a material index of a medium is expected.
+pub const NO_MEDIUM: u32 = u32::MAX;
+
+/// A triangle `a, b, c`; its geometric normal is `normalize((b-a)×(c-a))`.
+///
+/// ```
+/// use whitted::{trace::Triangle, Vec3};
+/// let t = Triangle { a: Vec3::ZERO, b: Vec3::X, c: Vec3::Y };
+/// assert_eq!(t.b, Vec3::X);
+/// ```
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Triangle {
+    /// First vertex.
+    pub a: Vec3,
+    /// Second vertex.
+    pub b: Vec3,
+    /// Third vertex.
+    pub c: Vec3,
+}
+
+/// A sphere; its normal points outward.
+///
+/// ```
+/// use whitted::{trace::Sphere, Vec3};
+/// let s = Sphere { center: Vec3::ZERO, radius: 1.0 };
+/// assert_eq!(s.radius, 1.0);
+/// ```
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sphere {
+    /// Centre.
+    pub center: Vec3,
+    /// Radius (> 0, or the sphere is never hit).
+    pub radius: f32,
+}
+
+/// The unbounded plane `{p : normal·p = offset}`, two-sided, kept outside the BVH.
+///
+/// ```
+/// use whitted::{trace::Plane, Vec3};
+/// let floor = Plane { normal: Vec3::Z, offset: 0.0 };
+/// assert_eq!(floor.normal, Vec3::Z);
+/// ```
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Plane {
+    /// Normal (any non-zero length).
+    pub normal: Vec3,
+    /// Offset along the normal.
+    pub offset: f32,
+}
+
+/// A point light of intensity `I` per channel (no distance fall-off, as in the seed).
+///
+/// ```
+/// use whitted::{trace::Light, Vec3};
+/// let l = Light { position: Vec3::new(0.0, 5.0, 0.0), intensity: Vec3::ONE };
+/// assert_eq!(l.intensity, Vec3::ONE);
+/// ```
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Light {
+    /// Position.
+    pub position: Vec3,
+    /// Intensity `I_light` per channel.
+    pub intensity: Vec3,
+}
+
+/// What a scene holds, derived once by [`Scene::prepare`]; the trace is specialised on it.
+///
+/// ```
+/// use whitted::trace::{Material, Scene};
+/// let mats = [Material::glass(1.5)];
+/// let scene = Scene { materials: &mats, ..Scene::default() };
+/// let f = scene.prepare().unwrap().features();
+/// assert!(!f.transmission); // no primitive uses the glass
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Features {
+    /// Some surface spawns reflection rays.
+    pub reflection: bool,
+    /// Some surface spawns transmission rays (refraction, media, attenuated shadows).
+    pub transmission: bool,
+    /// Some medium attenuates (Beer's law).
+    pub absorption: bool,
+    /// The scene has lights (shadow rays).
+    pub lights: bool,
+    /// Some surface uses a procedural checker.
+    pub textures: bool,
+    /// Some surface has a Phong highlight.
+    pub highlights: bool,
+}
+
+/// A borrowed scene: geometry, a material index per primitive, materials, lights, ambient and
+/// background. Nothing is copied or owned.
+///
+/// Triangles and spheres live in the BVH, whose primitive ids are `0..triangles.len()` for the
+/// triangles followed by `triangles.len()..` for the spheres; planes are unbounded and tested
+/// separately.
+///
+/// ```
+/// use whitted::trace::{Light, Material, Plane, Scene};
+/// use whitted::Vec3;
+/// let planes = [Plane { normal: Vec3::Y, offset: 0.0 }];
+/// let plane_materials = [0];
+/// let materials = [Material::diffuse(Vec3::ONE)];
+/// let lights = [Light { position: Vec3::new(0.0, 5.0, 0.0), intensity: Vec3::ONE }];
+/// let scene = Scene { planes: &planes, plane_materials: &plane_materials, materials: &materials,
+///                     lights: &lights, ..Scene::default() };
+/// assert!(scene.prepare().is_ok());
+/// ```
+#[derive(Clone, Copy)]
+pub struct Scene<'a> {
+    /// The caller's BVH over triangles and spheres.
+    pub bvh: Bvh<'a>,
+    /// Triangles.
+    pub triangles: &'a [Triangle],
+    /// Material index per triangle.
+    pub triangle_materials: &'a [u32],
+    /// Spheres.
+    pub spheres: &'a [Sphere],
+    /// Material index per sphere.
+    pub sphere_materials: &'a [u32],
+    /// Planes.
+    pub planes: &'a [Plane],
+    /// Material index per plane.
+    pub plane_materials: &'a [u32],
+    /// Materials.
+    pub materials: &'a [Material],
+    /// Point lights.
+    pub lights: &'a [Light],
+    /// `I_ambient` per channel.
+    pub ambient: Vec3,
+    /// What rays leaving the scene see.
+    pub background: Background,
+    /// An optional host environment; when present it replaces `background`.
+    pub environment: Option<&'a (dyn Fn(Vec3) -> Vec3 + Sync)>,
+    /// Index of the material whose medium the camera sits in, or [`NO_MEDIUM`] (vacuum).
+    pub camera_medium: u32,
+}
+
+impl Default for Scene<'_> {
+    fn default() -> Self {
+        Scene {
+            bvh: Bvh::new(&[], &[]),
+            triangles: &[],
+            triangle_materials: &[],
+            spheres: &[],
+            sphere_materials: &[],
+            planes: &[],
+            plane_materials: &[],
+            materials: &[],
+            lights: &[],
+            ambient: Vec3::ZERO,
+            background: Background::default(),
+            environment: None,
+            camera_medium: NO_MEDIUM,
+        }
+    }
+}
+
+impl<'a> Scene<'a> {
+    /// Validates the scene once (counts, BVH, material indices, parameters) and derives its
+    /// [`Features`]. Costs one pass over the BVH and the material indices.
+    ///
+    /// ```
+    /// use whitted::trace::{Scene, TraceError};
+    /// let mats = [0u32];
+    /// let scene = Scene { plane_materials: &mats, ..Scene::default() };
+    /// assert_eq!(scene.prepare().err(), Some(TraceError::BadCounts));
+    /// ```
+    pub fn prepare(self) -> Result<PreparedScene<'a>, TraceError> {
+        if self.triangle_materials.len() != self.triangles.len()
+            || self.sphere_materials.len() != self.spheres.len()
+            || self.plane_materials.len() != self.planes.len()
+        {
+            return Err(TraceError::BadCounts);
+        }
+        let prim_count = self.triangles.len().saturating_add(self.spheres.len());
+        self.bvh.validate(prim_count)?;
+        if !self.materials.iter().all(Material::is_valid)
+            || !self.background.is_valid()
+            || !self.ambient.is_finite()
+            || !self
+                .lights
+                .iter()
+                .all(|l| l.position.is_finite() && l.intensity.is_finite())
+            || !self
+                .planes
+                .iter()
+                .all(|p| p.normal.is_finite() && p.offset.is_finite())
+        {
+            return Err(TraceError::InvalidParameter);
+        }
+        let mut features = Features {
+            lights: !self.lights.is_empty(),
+            ..Features::default()
+        };
+        let used = self
+            .triangle_materials
+            .iter()
+            .chain(self.sphere_materials)
+            .chain(self.plane_materials);
+        for &m in used {
+            let mat = self
+                .materials
+                .get(m as usize)
+                .ok_or(TraceError::MaterialOutOfRange)?;
+            features.add(mat);
+        }
+        if self.camera_medium != NO_MEDIUM {
+            let mat = self
+                .materials
+                .get(self.camera_medium as usize)
+                .ok_or(TraceError::MaterialOutOfRange)?;
+            features.add(mat);
+            // A camera inside a medium needs the medium machinery even if no surface transmits.
+            features.transmission = true;
+        }
+        Ok(PreparedScene {
+            scene: self,
+            features,
+        })
+    }
+}
+
+impl Features {
+    fn add(&mut self, m: &Material) {
+        self.reflection |= m.reflects();
+        self.transmission |= m.transmits();
+        self.absorption |= m.transmits() && m.absorption != Vec3::ZERO;
+        self.textures |= m.checker.scale > 0.0;
+        self.highlights |= m.k_s > 0.0;
+    }
+}
+
+/// A validated [`Scene`] and its [`Features`]; the trace entry points take this.
+///
+/// ```
+/// use whitted::trace::Scene;
+/// let prepared = Scene::default().prepare().unwrap();
+/// assert!(!prepared.features().reflection);
+/// ```
+#[derive(Clone, Copy)]
+pub struct PreparedScene<'a> {
+    pub(crate) scene: Scene<'a>,
+    pub(crate) features: Features,
+}
+
+impl<'a> PreparedScene<'a> {
+    /// The scene.
+    ///
+    /// ```
+    /// # use whitted::trace::Scene;
+    /// assert!(Scene::default().prepare().unwrap().scene().lights.is_empty());
+    /// ```
+    pub fn scene(&self) -> &Scene<'a> {
+        &self.scene
+    }
+
+    /// What the scene holds.
+    ///
+    /// ```
+    /// # use whitted::trace::Scene;
+    /// assert!(!Scene::default().prepare().unwrap().features().lights);
+    /// ```
+    pub fn features(&self) -> Features {
+        self.features
+    }
+
+    /// Radiance of a ray leaving the scene along `dir`.
+    #[inline]
+    pub(crate) fn background(&self, dir: Vec3) -> Vec3 {
+        match self.scene.environment {
+            Some(f) => f(dir),
+            None => self.scene.background.radiance(dir),
+        }
+    }
+
+    /// The material at `index` (validated by `prepare`, so the fallback is never taken).
+    #[inline]
+    pub(crate) fn material(&self, index: u32) -> Material {
+        self.scene
+            .materials
+            .get(index as usize)
+            .copied()
+            .unwrap_or_default()
+    }
+}
+
+/// Host side (feature `obvhs`): builds the BVH over a scene's triangles and spheres with
+/// obvhs, primitive ids `0..triangles.len()` then the spheres, as [`Scene`] expects.
+///
+/// ```
+/// use whitted::bvh::BuildQuality;
+/// use whitted::trace::{build_scene_bvh, Sphere};
+/// use whitted::Vec3;
+/// let spheres = [Sphere { center: Vec3::ZERO, radius: 1.0 }];
+/// let owned = build_scene_bvh(&[], &spheres, BuildQuality::Medium);
+/// assert!(owned.as_bvh().validate(1).is_ok());
+/// ```
+#[cfg(feature = "obvhs")]
+pub fn build_scene_bvh(
+    triangles: &[Triangle],
+    spheres: &[Sphere],
+    quality: crate::bvh::BuildQuality,
+) -> crate::bvh::OwnedBvh {
+    let tris: std::vec::Vec<[Vec3; 3]> = triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
+    let sph: std::vec::Vec<(Vec3, f32)> = spheres.iter().map(|s| (s.center, s.radius)).collect();
+    crate::bvh::build_bvh(&tris, &sph, quality)
+}

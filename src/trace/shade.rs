@@ -1,0 +1,99 @@
+//! Local shading at a hit: diffuse and ambient from shadow rays, and the Phong highlight.
+
+use super::intersect::{occluded, transmittance};
+use super::media::MediumStack;
+use super::options::{AmbientMode, SelfOcclusion};
+use super::{Material, PreparedScene, TraceError, TraceOptions, TraceStats};
+use crate::{offset_along_normal, offset_ray_origin, optics, Ray, Vec3};
+
+/// A secondary ray leaving `p` on the side `n_side` points to, along `dir`, over `(0, t_max)`
+/// in units of `dir`, built by the chosen self-occlusion strategy.
+#[inline]
+pub(crate) fn spawn(p: Vec3, n_side: Vec3, dir: Vec3, t_max: f32, opts: &TraceOptions) -> Ray {
+    match opts.self_occlusion {
+        SelfOcclusion::Epsilon => {
+            let len = dir.length();
+            let t_min = if len > 0.0 {
+                opts.epsilon / len
+            } else {
+                opts.epsilon
+            };
+            Ray::segment(p, dir, t_min, t_max)
+        }
+        SelfOcclusion::NormalOffset => Ray::segment(
+            offset_along_normal(p, n_side, opts.epsilon),
+            dir,
+            0.0,
+            t_max,
+        ),
+        SelfOcclusion::Robust => Ray::segment(offset_ray_origin(p, n_side), dir, 0.0, t_max),
+    }
+}
+
+/// A shadow segment from `p` (leaving on the side of `n_f`) to `light`, `t ∈ (·, 1)`.
+#[inline]
+fn shadow_ray(p: Vec3, n_f: Vec3, light: Vec3, opts: &TraceOptions) -> Ray {
+    let origin = spawn(p, n_f, Vec3::ZERO, 1.0, opts).origin;
+    spawn(p, n_f, light - origin, 1.0, opts)
+}
+
+/// `albedo·(k_d·L_diffuse + k_a·L_ambient) + k_s·L_highlight` at `p` with facing normal `n_f`,
+/// seen along unit `d`. `L_diffuse = Σ V·I·max(0, cos θ)`, `L_ambient = I_a·Π(1 − V)` (or
+/// `I_a` with [`AmbientMode::Always`]), `L_highlight = Σ V·I·max(0, r·l)^shininess`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn local<const TRANSMIT: bool, const ABSORB: bool>(
+    ps: &PreparedScene<'_>,
+    opts: &TraceOptions,
+    mat: &Material,
+    p: Vec3,
+    n_f: Vec3,
+    d: Vec3,
+    media: &MediumStack,
+    stats: &mut TraceStats,
+) -> Result<Vec3, TraceError> {
+    let s = &ps.scene;
+    let needs_visibility =
+        mat.k_d > 0.0 || mat.k_s > 0.0 || (mat.k_a > 0.0 && opts.ambient == AmbientMode::Shadowed);
+    let mut diffuse = Vec3::ZERO;
+    let mut highlight = Vec3::ZERO;
+    let mut unlit = Vec3::ONE;
+    if needs_visibility {
+        let r = optics::reflect(d, n_f);
+        let open_sigma = if ABSORB {
+            media
+                .as_slice()
+                .iter()
+                .fold(Vec3::ZERO, |acc, &m| acc + ps.material(m).absorption)
+        } else {
+            Vec3::ZERO
+        };
+        for light in s.lights {
+            let l = (light.position - p).normalize_or_zero();
+            let cos = n_f.dot(l);
+            if cos <= 0.0 {
+                continue; // the light is behind the surface: V = 0
+            }
+            let ray = shadow_ray(p, n_f, light.position, opts);
+            stats.shadow_rays += 1;
+            let v = if TRANSMIT {
+                transmittance::<ABSORB>(ps, &ray, opts, open_sigma)?
+            } else if occluded(ps, &ray, opts)? {
+                Vec3::ZERO
+            } else {
+                Vec3::ONE
+            };
+            diffuse += v * light.intensity * cos;
+            if mat.k_s > 0.0 {
+                highlight += v * light.intensity * libm::powf(r.dot(l).max(0.0), mat.shininess);
+            }
+            unlit *= Vec3::ONE - v;
+        }
+    }
+    let ambient = match opts.ambient {
+        AmbientMode::Shadowed => s.ambient * unlit,
+        AmbientMode::Always => s.ambient,
+    };
+    let albedo = mat.albedo(p);
+    Ok(albedo * (diffuse * mat.k_d + ambient * mat.k_a) + highlight * mat.k_s)
+}

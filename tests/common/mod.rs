@@ -1,0 +1,78 @@
+//! Shared fixtures for the integration tests: a portable, seeded input set that exercises
+//! every kernel entry point, ordinary values and the extremes alike.
+#![allow(dead_code)]
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use whitted::Vec3;
+
+/// A portable generator (PCG is specified bit-for-bit, unlike `StdRng`).
+pub fn rng(seed: u64) -> Pcg64Mcg {
+    Pcg64Mcg::seed_from_u64(seed)
+}
+
+/// Extreme scalars: signed zeros, subnormals, the largest finite, infinities, NaN, 1 ± ulp.
+pub const EXTREME_SCALARS: [f32; 16] = [
+    0.0,
+    -0.0,
+    1.0,
+    -1.0,
+    f32::MIN_POSITIVE,
+    1.0e-30,
+    1.0e30,
+    -1.0e30,
+    f32::MAX,
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+    f32::NAN,
+    1.0 - f32::EPSILON / 2.0,
+    1.0 + f32::EPSILON,
+    1.4e-45,
+    0.5,
+];
+
+/// A uniformly distributed unit vector.
+pub fn unit(r: &mut Pcg64Mcg) -> Vec3 {
+    loop {
+        let v = Vec3::new(
+            r.random_range(-1.0f32..1.0),
+            r.random_range(-1.0f32..1.0),
+            r.random_range(-1.0f32..1.0),
+        );
+        let l2 = v.length_squared();
+        if l2 > 1e-4 && l2 <= 1.0 {
+            return v.normalize();
+        }
+    }
+}
+
+/// A vector with components of varied magnitude (1e-30 .. 1e30) and sign.
+pub fn wide(r: &mut Pcg64Mcg) -> Vec3 {
+    let mut c = || {
+        let e = r.random_range(-30i32..=30);
+        let m = r.random_range(-1.0f32..1.0);
+        m * 10f32.powi(e)
+    };
+    Vec3::new(c(), c(), c())
+}
+
+/// A vector mixing extreme scalars in.
+pub fn extreme(r: &mut Pcg64Mcg) -> Vec3 {
+    let mut c = || {
+        if r.random_range(0..4) == 0 {
+            EXTREME_SCALARS[r.random_range(0..EXTREME_SCALARS.len())]
+        } else {
+            r.random_range(-2.0f32..2.0)
+        }
+    };
+    Vec3::new(c(), c(), c())
+}
+
+/// A refractive index: mostly physical (1..2.5), sometimes near 1, sometimes invalid.
+pub fn index(r: &mut Pcg64Mcg) -> f32 {
+    match r.random_range(0..8) {
+        0 => 1.0 + r.random_range(-1.0f32..1.0) * 1e-6,
+        1 => EXTREME_SCALARS[r.random_range(0..EXTREME_SCALARS.len())],
+        _ => r.random_range(1.0f32..2.5),
+    }
+}

@@ -1,0 +1,96 @@
+//! Proof that kernel calls never allocate: a counting global allocator wraps the system one,
+//! and every entry point runs over the shared input set while the count must stay at zero.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use whitted::*;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: defers to `System`, only counting calls on the current thread.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as ours.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as ours.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as ours.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+#[test]
+fn optics_and_intersections_never_allocate() {
+    // Inputs are generated up front: only the kernel calls run while counting.
+    let mut r = common::rng(7);
+    let inputs: Vec<_> = (0..5_000)
+        .map(|_| {
+            (
+                common::extreme(&mut r),
+                common::unit(&mut r),
+                common::unit(&mut r),
+                common::index(&mut r),
+                common::index(&mut r),
+            )
+        })
+        .collect();
+    let before = allocations();
+    let mut sink = 0.0f32;
+    for &(o, d, n, n1, n2) in &inputs {
+        let ray = Ray::new(o, d);
+        let hits = [
+            ray_sphere(&ray, Vec3::ZERO, 1.0),
+            ray_sphere_naive(&ray, Vec3::ZERO, 1.0),
+            ray_triangle(&ray, n, -n, Vec3::X),
+            ray_triangle_fast(&ray, n, -n, Vec3::X),
+            ray_plane(&ray, n, 0.0),
+        ];
+        for h in hits.into_iter().flatten() {
+            sink += h.t;
+        }
+        let c = d.dot(n).abs();
+        sink += reflect(d, n).x + refract(d, n, n1, n2).map_or(0.0, |t| t.y);
+        sink += critical_angle(n1, n2).unwrap_or(0.0);
+        sink += fresnel_dielectric(c, n1, n2) + schlick(c, n1, n2);
+        sink += fresnel_dielectric_sp(c, n1, n2).rp;
+        sink += fresnel_conductor(c, Vec3::splat(n1), Vec3::splat(n2)).z;
+        sink += beer(Vec3::splat(n1), c).x;
+    }
+    let after = allocations();
+    std::hint::black_box(sink);
+    assert_eq!(
+        after - before,
+        0,
+        "kernel calls allocated {} times",
+        after - before
+    );
+}
+
+#[test]
+fn the_counter_counts() {
+    // The proof above is only worth something if the allocator really counts.
+    let before = allocations();
+    let v = std::hint::black_box(vec![1u8; 16]);
+    assert_eq!(allocations() - before, 1);
+    drop(v);
+}
