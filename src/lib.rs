@@ -31,6 +31,9 @@ pub mod geometry;
 pub mod optics;
 pub mod trace;
 
+#[cfg(feature = "obvhs")]
+pub mod scenes;
+
 #[cfg(feature = "capi")]
 pub mod capi;
 

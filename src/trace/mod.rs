@@ -16,23 +16,29 @@
 
 mod background;
 mod camera;
+mod encode;
 mod error;
 mod integrator;
 mod intersect;
 mod material;
 mod media;
 mod options;
+#[cfg(feature = "obvhs")]
+mod owned;
 mod scene;
 mod shade;
 mod stats;
 
 pub use background::{Background, BackgroundKind};
 pub use camera::{render_rows, Camera};
+pub use encode::{encode_srgb8, srgb_encode};
 pub use error::TraceError;
 pub use integrator::trace;
 pub use material::{Checker, Material, SurfaceFresnel};
 pub use media::MAX_NESTED_MEDIA;
 pub use options::{AmbientMode, SelfOcclusion, Termination, TraceOptions, MAX_DEPTH};
+#[cfg(feature = "obvhs")]
+pub use owned::OwnedScene;
 #[cfg(feature = "obvhs")]
 pub use scene::build_scene_bvh;
 pub use scene::{Features, Light, Plane, PreparedScene, Scene, Sphere, Triangle, NO_MEDIUM};

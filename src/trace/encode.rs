@@ -1,0 +1,39 @@
+//! Display encoding of linear radiance, shared by Rust and C hosts so both write the same bytes.
+
+/// The sRGB transfer function (IEC 61966-2-1) of a linear value clamped to [0, 1]; NaN maps to 0.
+///
+/// ```
+/// use whitted::trace::srgb_encode;
+/// assert_eq!(srgb_encode(0.0), 0.0);
+/// assert_eq!(srgb_encode(1.0), 1.0);
+/// assert!((srgb_encode(0.5) - 0.735_356_7).abs() < 1e-6);
+/// ```
+#[inline]
+pub fn srgb_encode(linear: f32) -> f32 {
+    // `max`/`min` map NaN to 0.
+    let c = linear.max(0.0).min(1.0);
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * libm::powf(c, 1.0 / 2.4) - 0.055
+    }
+}
+
+/// Encodes linear RGB floats to 8-bit sRGB, `out.len()` values (extra input is ignored; a
+/// shorter input leaves the rest of `out` untouched). Returns how many bytes were written.
+///
+/// ```
+/// use whitted::trace::encode_srgb8;
+/// let mut px = [0u8; 3];
+/// assert_eq!(encode_srgb8(&[0.0, 1.0, 2.0], &mut px), 3);
+/// assert_eq!(px, [0, 255, 255]);
+/// ```
+pub fn encode_srgb8(linear: &[f32], out: &mut [u8]) -> usize {
+    let mut n = 0;
+    for (o, &c) in out.iter_mut().zip(linear) {
+        // In [0, 255.5): the cast cannot saturate.
+        *o = (srgb_encode(c) * 255.0 + 0.5) as u8;
+        n += 1;
+    }
+    n
+}
