@@ -62,6 +62,7 @@ unsafe fn intersect(
 /// assert!(!unsafe { wt_ray_sphere(std::ptr::null(), center, 1.0, &mut hit) });
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub unsafe extern "C" fn wt_ray_sphere(
     ray: *const WtRay,
     center: WtVec3,
@@ -94,6 +95,7 @@ pub unsafe extern "C" fn wt_ray_sphere(
 /// assert_eq!(found, whitted::ray_sphere_naive(&ray.into(), center.into(), 1.0).is_some());
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub unsafe extern "C" fn wt_ray_sphere_naive(
     ray: *const WtRay,
     center: WtVec3,
@@ -130,6 +132,7 @@ pub unsafe extern "C" fn wt_ray_sphere_naive(
 /// assert_eq!(found, rust.is_some());
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub unsafe extern "C" fn wt_ray_triangle(
     ray: *const WtRay,
     a: WtVec3,
@@ -164,6 +167,7 @@ pub unsafe extern "C" fn wt_ray_triangle(
 /// assert_eq!(found, rust.is_some());
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub unsafe extern "C" fn wt_ray_triangle_fast(
     ray: *const WtRay,
     a: WtVec3,
@@ -199,6 +203,7 @@ pub unsafe extern "C" fn wt_ray_triangle_fast(
 /// assert_eq!(found, rust.is_some());
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub unsafe extern "C" fn wt_ray_plane(
     ray: *const WtRay,
     normal: WtVec3,

@@ -30,6 +30,7 @@ pub use types::*;
 /// assert_eq!(v.to_str(), Ok(env!("CARGO_PKG_VERSION")));
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub extern "C" fn wt_version() -> *const core::ffi::c_char {
     concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr().cast()
 }

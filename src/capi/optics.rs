@@ -15,6 +15,7 @@ use super::types::{WtFresnelDielectric, WtVec3};
 /// assert_eq!(r, WtVec3 { x: 1.0, y: 1.0, z: 0.0 });
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub extern "C" fn wt_reflect(d: WtVec3, n: WtVec3) -> WtVec3 {
     crate::reflect(d.into(), n.into()).into()
 }
@@ -39,6 +40,7 @@ pub extern "C" fn wt_reflect(d: WtVec3, n: WtVec3) -> WtVec3 {
 /// assert!(!unsafe { wt_refract(d, n, 1.0, 1.5, std::ptr::null_mut()) });
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub unsafe extern "C" fn wt_refract(
     d: WtVec3,
     n: WtVec3,
@@ -77,6 +79,7 @@ pub unsafe extern "C" fn wt_refract(
 /// assert!(!unsafe { wt_critical_angle(1.5, 1.0, std::ptr::null_mut()) });
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub unsafe extern "C" fn wt_critical_angle(n1: f32, n2: f32, theta: *mut f32) -> bool {
     // SAFETY: the caller guarantees `theta` is NULL or valid for writes.
     let Some(theta) = (unsafe { theta.as_mut() }) else {
@@ -99,6 +102,7 @@ pub unsafe extern "C" fn wt_critical_angle(n1: f32, n2: f32, theta: *mut f32) ->
 /// assert_eq!(wt_fresnel(1.0, 1.0, 1.5).to_bits(), whitted::fresnel_dielectric(1.0, 1.0, 1.5).to_bits());
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub extern "C" fn wt_fresnel(cos_i: f32, n1: f32, n2: f32) -> f32 {
     crate::fresnel_dielectric(cos_i, n1, n2)
 }
@@ -118,6 +122,7 @@ pub extern "C" fn wt_fresnel(cos_i: f32, n1: f32, n2: f32) -> f32 {
 /// assert_eq!((rs.to_bits(), rp.to_bits()), (f.rs.to_bits(), f.rp.to_bits()));
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub unsafe extern "C" fn wt_fresnel_sp(cos_i: f32, n1: f32, n2: f32, rs: *mut f32, rp: *mut f32) {
     let f = crate::fresnel_dielectric_sp(cos_i, n1, n2);
     // SAFETY: the caller guarantees each pointer is NULL or valid for writes.
@@ -139,6 +144,7 @@ pub unsafe extern "C" fn wt_fresnel_sp(cos_i: f32, n1: f32, n2: f32, rs: *mut f3
 /// assert_eq!(f.cos_t.to_bits(), whitted::fresnel_dielectric_sp(1.0, 1.0, 1.5).cos_t.to_bits());
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub extern "C" fn wt_fresnel_dielectric_sp(cos_i: f32, n1: f32, n2: f32) -> WtFresnelDielectric {
     crate::fresnel_dielectric_sp(cos_i, n1, n2).into()
 }
@@ -151,6 +157,7 @@ pub extern "C" fn wt_fresnel_dielectric_sp(cos_i: f32, n1: f32, n2: f32) -> WtFr
 /// assert_eq!(wt_schlick(0.3, 1.5, 1.0).to_bits(), whitted::schlick(0.3, 1.5, 1.0).to_bits());
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub extern "C" fn wt_schlick(cos_i: f32, n1: f32, n2: f32) -> f32 {
     crate::schlick(cos_i, n1, n2)
 }
@@ -167,6 +174,7 @@ pub extern "C" fn wt_schlick(cos_i: f32, n1: f32, n2: f32) -> f32 {
 /// assert_eq!(r.x.to_bits(), rust.x.to_bits());
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub extern "C" fn wt_fresnel_conductor(cos_i: f32, eta: WtVec3, k: WtVec3) -> WtVec3 {
     crate::fresnel_conductor(cos_i, eta.into(), k.into()).into()
 }
@@ -181,6 +189,7 @@ pub extern "C" fn wt_fresnel_conductor(cos_i: f32, eta: WtVec3, k: WtVec3) -> Wt
 /// assert_eq!(t.z.to_bits(), whitted::beer(sigma.into(), 2.0).z.to_bits());
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub extern "C" fn wt_beer(sigma: WtVec3, distance: f32) -> WtVec3 {
     crate::beer(sigma.into(), distance).into()
 }
