@@ -40,3 +40,8 @@ pub mod capi;
 pub use bvh::{Bvh, BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
 pub use geometry::*;
 pub use optics::*;
+
+/// The README's Rust examples, compiled and run as doctests.
+#[cfg(all(doctest, feature = "obvhs"))]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
