@@ -811,3 +811,168 @@ fn layout_and_version_agree_between_c_and_rust() {
         c::c_version()
     );
 }
+
+/// The C contract on bad input, observed from C: no hit and the output untouched (or NaN for
+/// the scalar functions), never a crash.
+#[test]
+fn bad_input_gives_false_or_nan_from_c() {
+    let good = Ray::new(Vec3::new(0.25, 0.25, -5.0), Vec3::Z);
+    let bad_rays = [
+        Ray::new(Vec3::new(f32::NAN, 0.0, -5.0), Vec3::Z),
+        Ray::new(Vec3::new(0.0, f32::INFINITY, -5.0), Vec3::Z),
+        Ray::new(Vec3::new(0.25, 0.25, -5.0), Vec3::new(0.0, 0.0, f32::NAN)),
+        Ray::new(
+            Vec3::new(0.25, 0.25, -5.0),
+            Vec3::new(0.0, 0.0, f32::INFINITY),
+        ),
+        Ray::new(Vec3::new(0.25, 0.25, -5.0), Vec3::ZERO),
+        Ray::new(Vec3::new(0.25, 0.25, -5.0), Vec3::new(-0.0, 0.0, -0.0)),
+        Ray::segment(Vec3::new(0.25, 0.25, -5.0), Vec3::Z, f32::NAN, 10.0),
+        Ray::segment(Vec3::new(0.25, 0.25, -5.0), Vec3::Z, 0.0, f32::NAN),
+    ];
+    let untouched = |b: &c::Batch, what: &str| {
+        assert!(
+            b.found.iter().all(|f| !f),
+            "{what}: bad input gave a hit: {:?}",
+            b.found
+        );
+        assert!(
+            b.out.iter().all(|x| x.to_bits() == SENTINEL_BITS),
+            "{what}: output written"
+        );
+    };
+
+    let mut spheres = Vec::new();
+    for r in &bad_rays {
+        push_ray(&mut spheres, r);
+        spheres.extend([0.0, 0.0, 0.0, 1.0]);
+    }
+    for (c, r) in [
+        (Vec3::ZERO, 0.0),
+        (Vec3::ZERO, -1.0),
+        (Vec3::ZERO, -0.0),
+        (Vec3::ZERO, f32::NAN),
+        (Vec3::ZERO, f32::INFINITY),
+        (Vec3::new(f32::NAN, 0.0, 0.0), 1.0),
+        (Vec3::new(0.0, 0.0, f32::NEG_INFINITY), 1.0),
+    ] {
+        push_ray(&mut spheres, &good);
+        spheres.extend([c.x, c.y, c.z, r]);
+    }
+    untouched(&c::ray_sphere(&spheres, false), "wt_ray_sphere");
+    untouched(&c::ray_sphere(&spheres, true), "wt_ray_sphere_naive");
+
+    let mut tris = Vec::new();
+    let (a, b, cc) = (
+        Vec3::new(-1.0, -1.0, 0.0),
+        Vec3::new(1.0, -1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+    );
+    for r in &bad_rays {
+        push_ray(&mut tris, r);
+        tris.extend([a.x, a.y, a.z, b.x, b.y, b.z, cc.x, cc.y, cc.z]);
+    }
+    for (a, b, cc) in [
+        (a, a, cc),                                  // two equal vertices
+        (a, b, (a + b) * 0.5),                       // collinear
+        (Vec3::new(f32::NAN, 0.0, 0.0), b, cc),      // NaN vertex
+        (a, Vec3::new(0.0, f32::INFINITY, 0.0), cc), // infinite vertex
+    ] {
+        push_ray(&mut tris, &good);
+        tris.extend([a.x, a.y, a.z, b.x, b.y, b.z, cc.x, cc.y, cc.z]);
+    }
+    untouched(&c::ray_triangle(&tris, false), "wt_ray_triangle");
+    untouched(&c::ray_triangle(&tris, true), "wt_ray_triangle_fast");
+
+    let mut planes = Vec::new();
+    for r in &bad_rays {
+        push_ray(&mut planes, r);
+        planes.extend([0.0, 0.0, 1.0, 0.0]);
+    }
+    for (n, off) in [
+        (Vec3::ZERO, 0.0),
+        (Vec3::new(0.0, 0.0, f32::NAN), 0.0),
+        (Vec3::Z, f32::NAN),
+        (Vec3::Z, f32::INFINITY),
+    ] {
+        push_ray(&mut planes, &good);
+        planes.extend([n.x, n.y, n.z, off]);
+    }
+    untouched(&c::ray_plane(&planes), "wt_ray_plane");
+
+    let bad_index = [0.0, -0.0, -1.5, f32::NAN, f32::INFINITY, f32::NEG_INFINITY];
+    let mut refr = Vec::new();
+    for &e in &bad_index {
+        refr.extend([0.0, -1.0, 0.0, 0.0, 1.0, 0.0, e, 1.5]);
+        refr.extend([0.0, -1.0, 0.0, 0.0, 1.0, 0.0, 1.5, e]);
+    }
+    refr.extend([f32::NAN, -1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.5]);
+    refr.extend([0.0, f32::NEG_INFINITY, 0.0, 0.0, 1.0, 0.0, 1.0, 1.5]);
+    refr.extend([0.0, -1.0, 0.0, 0.0, f32::NAN, 0.0, 1.0, 1.5]);
+    refr.extend([0.8, -0.6, 0.0, 0.0, 1.0, 0.0, 1.5, 1.0]); // total internal reflection
+    untouched(&c::refract(&refr), "wt_refract");
+
+    let mut crit = vec![1.0, 1.5, 1.5, 1.5, 1.0, 1.0];
+    for &e in &bad_index {
+        crit.extend([e, 1.0, 1.5, e]);
+    }
+    untouched(&c::critical_angle(&crit), "wt_critical_angle");
+
+    let mut diel = Vec::new();
+    for &e in &bad_index {
+        diel.extend([0.5, e, 1.5, 0.5, 1.5, e]);
+    }
+    diel.extend([f32::NAN, 1.0, 1.5, f32::NAN, 1.5, 1.0]);
+    let d = c::dielectric(&diel);
+    for (i, rec) in diel.chunks_exact(3).enumerate() {
+        let o = d.record(i, 7);
+        // wt_fresnel, wt_fresnel_sp's rs and rp, and wt_schlick must be NaN (not the sentinel).
+        for k in [0, 1, 2, 6] {
+            let x = o.get(k).copied().unwrap_or(0.0);
+            assert!(
+                x.is_nan() && x.to_bits() != SENTINEL_BITS,
+                "dielectric {rec:?}: out[{k}] = {x}"
+            );
+        }
+    }
+
+    let eta = [0.2, 0.9, 1.1];
+    let k = [3.9, 2.4, 2.3];
+    let mut cond = Vec::new();
+    cond.extend([f32::NAN]);
+    cond.extend(eta);
+    cond.extend(k);
+    cond.extend([0.5, f32::NAN, 0.9, 1.1]);
+    cond.extend(k);
+    cond.extend([0.5]);
+    cond.extend(eta);
+    cond.extend([f32::INFINITY, 2.4, 2.3]);
+    let co = c::conductor(&cond);
+    assert!(
+        co.record(0, 3).iter().all(|x| x.is_nan()),
+        "conductor NaN cos: {:?}",
+        co.record(0, 3)
+    );
+    assert!(
+        co.record(1, 3).first().is_some_and(|x| x.is_nan()),
+        "conductor NaN eta: {:?}",
+        co.record(1, 3)
+    );
+    assert!(
+        co.record(2, 3).first().is_some_and(|x| x.is_nan()),
+        "conductor inf k: {:?}",
+        co.record(2, 3)
+    );
+
+    let be = c::beer(&[f32::NAN, 0.5, 1.0, 1.0, 0.1, 0.5, 1.0, f32::NAN]);
+    assert!(
+        be.record(0, 3).first().is_some_and(|x| x.is_nan()),
+        "beer NaN sigma: {:?}",
+        be.record(0, 3)
+    );
+    assert!(
+        be.record(1, 3).iter().all(|x| x.is_nan()),
+        "beer NaN distance: {:?}",
+        be.record(1, 3)
+    );
+}
