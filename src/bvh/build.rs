@@ -1,6 +1,6 @@
 //! Host-side BVH building with obvhs (feature `obvhs`, needs std).
 
-use super::node::BvhNode;
+use super::node::{BvhError, BvhNode};
 use super::traverse::Bvh;
 use core::mem::{align_of, offset_of, size_of};
 use glam::{Vec3, Vec3A};
@@ -158,7 +158,9 @@ fn triangle_aabb([a, b, c]: [Vec3; 3]) -> Option<Aabb> {
 /// Primitive ids (the values in `primitive_indices`): triangle `i` is `i`, sphere `j` is
 /// `triangles.len() + j`. Primitives the intersectors can never hit are left out of the tree
 /// (their id appears nowhere): non-finite vertices, centres or radii, `radius <= 0`, and ids
-/// beyond `u32::MAX`. Sphere boxes are rounded outward by one ulp.
+/// beyond `u32::MAX`. Sphere boxes are rounded outward by one ulp. If obvhs's tree is deeper
+/// than [`MAX_TRAVERSAL_DEPTH`](crate::bvh::MAX_TRAVERSAL_DEPTH) (PLOC chains coincident
+/// boxes, e.g. duplicated triangles), it is replaced by a balanced object-median build.
 ///
 /// obvhs facts: zero primitives give an empty `nodes` (an empty scene); one primitive gives a
 /// single root leaf; otherwise `nodes[0]` is the root and children come in pairs at odd
@@ -194,11 +196,78 @@ pub fn build_bvh(
     }
     let mut bvh2 =
         obvhs::bvh2::builder::build_bvh2(&boxes, quality.params(), &mut Default::default());
+    // PLOC degenerates into a chain on coincident boxes (equal merge costs pair only the last
+    // two nodes per pass: 100 identical spheres give depth 92). Such a tree does not fit the
+    // traversal stack, so rebuild it balanced.
+    let kept = boxes.len();
+    if Bvh::new(bytemuck::cast_slice(&bvh2.nodes), &bvh2.primitive_indices).validate(kept)
+        == Err(BvhError::TooDeep)
+    {
+        bvh2 = median_split_bvh2(&boxes);
+    }
     // obvhs numbered the kept boxes 0..boxes.len(); map back to the caller's ids.
     for slot in &mut bvh2.primitive_indices {
         *slot = ids.get(*slot as usize).copied().unwrap_or(u32::MAX);
     }
     OwnedBvh { bvh2 }
+}
+
+/// Leaf size of the balanced fallback build.
+const MEDIAN_LEAF_SIZE: usize = 4;
+
+/// A balanced BVH by object-median splits on the widest centroid axis (depth at most
+/// `ceil(log2(n / MEDIAN_LEAF_SIZE)) + 1`, whatever the boxes). Leaves name `0..boxes.len()`.
+fn median_split_bvh2(boxes: &[Aabb]) -> Bvh2 {
+    let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
+    let mut nodes = vec![Bvh2Node::default()];
+    if boxes.is_empty() {
+        nodes.clear();
+    } else {
+        median_split(boxes, &mut order, 0, 0, &mut nodes);
+    }
+    Bvh2 {
+        nodes,
+        primitive_indices: order,
+        children_are_ordered_after_parents: true,
+        ..Bvh2::default()
+    }
+}
+
+/// Fills `nodes[node]` with the subtree over `order` (whose first slot is `first`).
+fn median_split(
+    boxes: &[Aabb],
+    order: &mut [u32],
+    first: usize,
+    node: usize,
+    nodes: &mut Vec<Bvh2Node>,
+) {
+    let box_of = |i: &u32| boxes.get(*i as usize).copied().unwrap_or(Aabb::INVALID);
+    let mut bounds = Aabb::INVALID;
+    let mut centroids = Aabb::INVALID;
+    for i in order.iter() {
+        bounds = bounds.union(&box_of(i));
+        centroids.extend(box_of(i).center());
+    }
+    let count = order.len();
+    if count <= MEDIAN_LEAF_SIZE {
+        if let Some(n) = nodes.get_mut(node) {
+            *n = Bvh2Node::new(bounds, count as u32, first as u32);
+        }
+        return;
+    }
+    let axis = centroids.largest_axis();
+    let mid = count / 2;
+    order.select_nth_unstable_by(mid, |a, b| {
+        box_of(a).center()[axis].total_cmp(&box_of(b).center()[axis])
+    });
+    let child = nodes.len();
+    nodes.extend([Bvh2Node::default(); 2]);
+    if let Some(n) = nodes.get_mut(node) {
+        *n = Bvh2Node::new(bounds, 0, child as u32);
+    }
+    let (left, right) = order.split_at_mut(mid);
+    median_split(boxes, left, first, child, nodes);
+    median_split(boxes, right, first + mid, child + 1, nodes);
 }
 
 #[cfg(test)]

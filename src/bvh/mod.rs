@@ -31,4 +31,4 @@ pub use aabb::{inv_dir, ray_aabb, SLAB_FAR_SCALE};
 #[cfg(feature = "obvhs")]
 pub use build::{build_bvh, BuildQuality, OwnedBvh};
 pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
-pub use traverse::Bvh;
+pub use traverse::{Bvh, PRUNE_MARGIN};

@@ -84,10 +84,17 @@ impl<'a> Bvh<'a> {
         }
         let origin = ray.origin;
         let inv = inv_dir(ray.dir);
-        let t_min = ray.t_min;
+        let t_min = widen_min(ray.t_min);
         let mut t_max = ray.t_max;
         let test = |node: &BvhNode, t_max: f32| -> Option<f32> {
-            ray_aabb(origin, inv, t_min, t_max, node.aabb_min(), node.aabb_max())
+            ray_aabb(
+                origin,
+                inv,
+                t_min,
+                widen_max(t_max),
+                node.aabb_min(),
+                node.aabb_max(),
+            )
         };
         if test(root, t_max).is_none() {
             return Ok(false);
@@ -167,8 +174,9 @@ impl<'a> Bvh<'a> {
     /// Returns the id and hit, `Ok(None)` on a miss, an empty BVH or an invalid ray
     /// ([`Ray::is_valid`]), or the error that stopped the walk on a malformed BVH.
     ///
-    /// Leaf boxes are tested conservatively ([`ray_aabb`](crate::bvh::ray_aabb)), children
-    /// front to back; the walk is bounded and panic-free even on an unvalidated BVH.
+    /// Leaf boxes are tested conservatively ([`ray_aabb`](crate::bvh::ray_aabb), over the
+    /// segment widened by [`PRUNE_MARGIN`]), children front to back; the walk is bounded and
+    /// panic-free even on an unvalidated BVH.
     ///
     /// ```
     /// use whitted::{bvh::{build_bvh, BuildQuality}, Hit, Ray, Vec3};
@@ -239,9 +247,46 @@ impl<'a> Bvh<'a> {
     }
 }
 
+/// The relative margin by which traversal widens the segment `[t_min, t_max]` before its box
+/// tests (on top of the slab test's own 2γ(3) padding).
+///
+/// Ize's padding makes the box test exact-ray conservative, but an intersector's computed `t`
+/// has its own rounding: a ray through a mesh vertex gets `t` values that differ in the last
+/// bits from each triangle meeting there, and some fall just *before* their leaf box's computed
+/// entry. Without this margin the walk can cull the leaf holding the nearest such hit once a
+/// neighbour's hit a few ulps farther has shrunk `t_max` (measured: Möller–Trumbore rays
+/// from 2000 cell sizes away). With it, [`Bvh::closest_hit`] returns brute force's nearest hit
+/// whenever the intersector's relative `t` error is below the margin, for the price of
+/// visiting boxes entered up to 0.1 % beyond the current nearest hit.
+///
+/// ```
+/// assert_eq!(whitted::bvh::PRUNE_MARGIN, 1.0 / 1024.0);
+/// ```
+pub const PRUNE_MARGIN: f32 = 1.0 / 1024.0;
+
+/// `t` moved toward +inf by [`PRUNE_MARGIN`] (relative; 0, infinities and NaN unchanged).
+#[inline(always)]
+fn widen_max(t: f32) -> f32 {
+    if t > 0.0 {
+        t * (1.0 + PRUNE_MARGIN)
+    } else {
+        t * (1.0 - PRUNE_MARGIN)
+    }
+}
+
+/// `t` moved toward -inf by [`PRUNE_MARGIN`] (relative; 0, infinities and NaN unchanged).
+#[inline(always)]
+fn widen_min(t: f32) -> f32 {
+    if t > 0.0 {
+        t * (1.0 - PRUNE_MARGIN)
+    } else {
+        t * (1.0 + PRUNE_MARGIN)
+    }
+}
+
 /// True if a pending node that the ray enters at `t_entry` may still hold a hit before
-/// `t_max` (padded like the slab test, so rounding never culls).
+/// `t_max` (widened and padded exactly like the box tests).
 #[inline(always)]
 fn test_entry(t_entry: f32, t_max: f32) -> bool {
-    t_entry <= pad_far(t_max)
+    t_entry <= pad_far(widen_max(t_max))
 }

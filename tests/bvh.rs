@@ -1,0 +1,851 @@
+//! BVH traversal against brute force, malformed BVHs, mutation fuzzing, edge-case rays.
+//!
+//! The intersectors here are local, deliberately simple and deterministic: the BVH must give
+//! the same answer as brute force whatever intersector the caller uses.
+
+use proptest::prelude::*;
+use whitted::bvh::{
+    build_bvh, BuildQuality, Bvh, BvhError, BvhNode, OwnedBvh, MAX_TRAVERSAL_DEPTH,
+};
+use whitted::{Hit, Ray, Vec3};
+
+// ---------------------------------------------------------------------------------------------
+// Fixtures
+
+/// SplitMix64: a tiny portable generator.
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [lo, hi).
+    fn f(&mut self, lo: f32, hi: f32) -> f32 {
+        let u = (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
+        lo + (hi - lo) * u
+    }
+    fn v(&mut self, lo: f32, hi: f32) -> Vec3 {
+        Vec3::new(self.f(lo, hi), self.f(lo, hi), self.f(lo, hi))
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+}
+
+#[derive(Clone)]
+struct Scene {
+    tris: Vec<[Vec3; 3]>,
+    spheres: Vec<(Vec3, f32)>,
+}
+
+impl Scene {
+    fn random(rng: &mut Rng, n_tris: usize, n_spheres: usize, extent: f32) -> Self {
+        let tris = (0..n_tris)
+            .map(|_| {
+                let c = rng.v(-extent, extent);
+                let s = extent * 0.08;
+                [c + rng.v(-s, s), c + rng.v(-s, s), c + rng.v(-s, s)]
+            })
+            .collect();
+        let spheres = (0..n_spheres)
+            .map(|_| (rng.v(-extent, extent), rng.f(0.005, 0.05) * extent))
+            .collect();
+        Self { tris, spheres }
+    }
+
+    fn count(&self) -> usize {
+        self.tris.len() + self.spheres.len()
+    }
+
+    /// Intersect primitive `id` (triangles first, then spheres); unknown ids miss.
+    fn intersect(&self, id: u32, ray: &Ray) -> Option<Hit> {
+        let id = id as usize;
+        if let Some(&[a, b, c]) = self.tris.get(id) {
+            return tri_hit(ray, a, b, c);
+        }
+        let &(c, r) = self.spheres.get(id.checked_sub(self.tris.len())?)?;
+        sphere_hit(ray, c, r)
+    }
+
+    /// Nearest hit over every primitive (first id wins ties).
+    fn brute_closest(&self, ray: &Ray) -> Option<(u32, Hit)> {
+        let mut best = None;
+        let mut r = *ray;
+        for id in 0..self.count() as u32 {
+            if let Some(h) = self.intersect(id, &r) {
+                if h.t < r.t_max {
+                    r.t_max = h.t;
+                    best = Some((id, h));
+                }
+            }
+        }
+        best
+    }
+
+    fn brute_hits(&self, ray: &Ray) -> Vec<u32> {
+        (0..self.count() as u32)
+            .filter(|&id| self.intersect(id, ray).is_some())
+            .collect()
+    }
+}
+
+/// Möller–Trumbore, plain f32 (the test's own, independent of the crate's).
+fn tri_hit(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
+    let e1 = b - a;
+    let e2 = c - a;
+    let p = ray.dir.cross(e2);
+    let det = e1.dot(p);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = ray.origin - a;
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = ray.dir.dot(q) * inv;
+    if !(v >= 0.0 && u + v <= 1.0) {
+        return None;
+    }
+    let t = e2.dot(q) * inv;
+    (t > ray.t_min && t < ray.t_max).then(|| Hit {
+        t,
+        point: ray.at(t),
+        normal: e1.cross(e2).normalize_or_zero(),
+        u,
+        v,
+    })
+}
+
+/// Textbook quadratic, nearest root in range.
+fn sphere_hit(ray: &Ray, c: Vec3, r: f32) -> Option<Hit> {
+    let oc = ray.origin - c;
+    let a = ray.dir.dot(ray.dir);
+    let b = oc.dot(ray.dir);
+    let disc = b * b - a * (oc.dot(oc) - r * r);
+    if !(disc >= 0.0) {
+        return None;
+    }
+    let sq = disc.sqrt();
+    [(-b - sq) / a, (-b + sq) / a]
+        .into_iter()
+        .find(|&t| t > ray.t_min && t < ray.t_max)
+        .map(|t| {
+            let point = ray.at(t);
+            Hit {
+                t,
+                point,
+                normal: (point - c) / r,
+                u: 0.0,
+                v: 0.0,
+            }
+        })
+}
+
+/// Random rays: from outside and inside the scene, random and axis-aligned directions
+/// (with `-0.0` components), some finite segments with `t_min > 0`.
+fn random_ray(rng: &mut Rng, extent: f32) -> Ray {
+    let origin = if rng.below(2) == 0 {
+        rng.v(-extent, extent)
+    } else {
+        rng.v(-3.0 * extent, 3.0 * extent)
+    };
+    let target = rng.v(-extent, extent);
+    let mut dir = target - origin;
+    match rng.below(8) {
+        0 => {
+            // Axis-aligned, the other components +0.0 or -0.0.
+            let axis = rng.below(3);
+            let sign = if rng.below(2) == 0 { 1.0 } else { -1.0 };
+            let z0 = if rng.below(2) == 0 { 0.0 } else { -0.0 };
+            let z1 = if rng.below(2) == 0 { 0.0 } else { -0.0 };
+            dir = match axis {
+                0 => Vec3::new(sign, z0, z1),
+                1 => Vec3::new(z0, sign, z1),
+                _ => Vec3::new(z0, z1, sign),
+            };
+        }
+        1 => dir.y = -0.0,
+        _ => {}
+    }
+    let mut ray = Ray::new(origin, dir);
+    if rng.below(4) == 0 {
+        ray.t_min = rng.f(0.0, 0.5);
+        ray.t_max = rng.f(0.5, 1.5);
+    }
+    ray
+}
+
+fn build(scene: &Scene, q: BuildQuality) -> OwnedBvh {
+    build_bvh(&scene.tris, &scene.spheres, q)
+}
+
+/// The BVH's nearest hit must be brute force's: same t bits, same id (or a primitive that
+/// ties it exactly).
+fn assert_closest_agrees(scene: &Scene, bvh: Bvh<'_>, ray: &Ray) {
+    let got = bvh
+        .closest_hit(ray, |id, r| scene.intersect(id, r))
+        .unwrap();
+    let want = scene.brute_closest(ray);
+    match (got, want) {
+        (None, None) => {}
+        (Some((gi, gh)), Some((wi, wh))) => {
+            assert_eq!(
+                gh.t.to_bits(),
+                wh.t.to_bits(),
+                "t differs for {ray:?}: {gi} vs {wi}"
+            );
+            if gi != wi {
+                let tie = scene.intersect(gi, ray).map(|h| h.t.to_bits());
+                assert_eq!(tie, Some(wh.t.to_bits()), "id {gi} vs {wi} for {ray:?}");
+            }
+            assert_eq!(gh, scene.intersect(gi, ray).unwrap());
+        }
+        (g, w) => panic!("bvh {g:?} vs brute force {w:?} for {ray:?}"),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Agreement with brute force
+
+#[test]
+fn closest_hit_equals_brute_force() {
+    let mut rng = Rng(1);
+    let mut hits = 0;
+    let mut rays = 0;
+    for (i, &q) in [
+        BuildQuality::VeryFast,
+        BuildQuality::Fast,
+        BuildQuality::Medium,
+        BuildQuality::Slow,
+    ]
+    .iter()
+    .enumerate()
+    {
+        let extent = [1.0, 10.0, 1e4, 1e-2][i];
+        let scene = Scene::random(&mut rng, 1500, 150, extent);
+        let owned = build(&scene, q);
+        let bvh = owned.as_bvh();
+        assert_eq!(bvh.validate(scene.count()), Ok(()));
+        for _ in 0..1500 {
+            let ray = random_ray(&mut rng, extent);
+            assert_closest_agrees(&scene, bvh, &ray);
+            hits += scene.brute_closest(&ray).is_some() as usize;
+            rays += 1;
+        }
+    }
+    // The test is only meaningful if a good share of rays hit something.
+    assert!(hits * 5 > rays, "{hits} hits of {rays}");
+}
+
+#[test]
+fn any_hit_equals_brute_force_occlusion() {
+    let mut rng = Rng(2);
+    let scene = Scene::random(&mut rng, 1200, 100, 5.0);
+    let owned = build(&scene, BuildQuality::Medium);
+    let bvh = owned.as_bvh();
+    let mut occluded = 0;
+    for _ in 0..2000 {
+        let ray = random_ray(&mut rng, 5.0);
+        let want = scene.brute_hits(&ray);
+        // Early-out occlusion.
+        let got = bvh
+            .any_hit(&ray, |id| scene.intersect(id, &ray).is_some())
+            .unwrap();
+        assert_eq!(got, !want.is_empty(), "{ray:?}");
+        occluded += got as usize;
+        // Visit-all mode (attenuated shadow rays): every blocker is visited exactly once.
+        let mut seen = Vec::new();
+        let stopped = bvh
+            .any_hit(&ray, |id| {
+                if scene.intersect(id, &ray).is_some() {
+                    seen.push(id);
+                }
+                false
+            })
+            .unwrap();
+        assert!(!stopped);
+        seen.sort_unstable();
+        assert_eq!(seen, want, "{ray:?}");
+    }
+    assert!(occluded > 200, "{occluded}");
+}
+
+#[test]
+fn axis_aligned_rays_on_box_faces() {
+    // A grid of axis-aligned triangles (flat leaf boxes); rays along -z through vertices and
+    // edges, i.e. origins exactly on leaf box faces (0 * inf = NaN slabs), with +0 and -0.
+    let mut tris = Vec::new();
+    for i in 0..12 {
+        for j in 0..12 {
+            let (x, y, z) = (i as f32, j as f32, -((i * 12 + j) % 5) as f32 - 1.0);
+            tris.push([
+                Vec3::new(x, y, z),
+                Vec3::new(x + 1.0, y, z),
+                Vec3::new(x, y + 1.0, z),
+            ]);
+        }
+    }
+    let scene = Scene {
+        tris,
+        spheres: vec![],
+    };
+    let owned = build(&scene, BuildQuality::Medium);
+    let bvh = owned.as_bvh();
+    bvh.validate(scene.count()).unwrap();
+    let mut hits = 0;
+    for i in 0..=24 {
+        for j in 0..=24 {
+            let o = Vec3::new(i as f32 * 0.5, j as f32 * 0.5, 1.0);
+            for dir in [
+                Vec3::new(0.0, 0.0, -1.0),
+                Vec3::new(-0.0, -0.0, -1.0),
+                Vec3::new(0.0, -0.0, -1.0),
+                Vec3::new(-0.0, 0.0, -1.0),
+            ] {
+                let ray = Ray::new(o, dir);
+                assert_closest_agrees(&scene, bvh, &ray);
+                hits += scene.brute_closest(&ray).is_some() as usize;
+                // Rays along x and y inside a triangle plane hit nothing, and must not crash.
+                let side = Ray::new(Vec3::new(-1.0, o.y, -1.0), Vec3::new(1.0, -0.0, 0.0));
+                assert_closest_agrees(&scene, bvh, &side);
+            }
+        }
+    }
+    assert!(hits > 1000, "{hits}");
+}
+
+#[test]
+fn flat_leaf_box_hit_is_not_culled() {
+    // One triangle in the plane z = -3 (its box has zero thickness): entry == exit distance.
+    let scene = Scene {
+        tris: vec![[
+            Vec3::new(-1.0, -1.0, -3.0),
+            Vec3::new(1.0, -1.0, -3.0),
+            Vec3::new(0.0, 1.0, -3.0),
+        ]],
+        spheres: vec![(Vec3::new(5.0, 5.0, 5.0), 0.5)],
+    };
+    let owned = build(&scene, BuildQuality::Fast);
+    let bvh = owned.as_bvh();
+    let mut rng = Rng(3);
+    for _ in 0..2000 {
+        let o = rng.v(-20.0, 20.0);
+        let target = Vec3::new(rng.f(-0.5, 0.5), rng.f(-0.5, 0.3), -3.0);
+        let ray = Ray::new(o, target - o);
+        if let Some((id, _)) = scene.brute_closest(&ray) {
+            assert_eq!(id, 0);
+        }
+        assert_closest_agrees(&scene, bvh, &ray);
+    }
+}
+
+#[test]
+fn empty_and_single_primitive_scenes() {
+    let empty = build_bvh(&[], &[], BuildQuality::Medium);
+    assert!(empty.bvh2.nodes.is_empty() && empty.bvh2.primitive_indices.is_empty());
+    let bvh = empty.as_bvh();
+    let ray = Ray::new(Vec3::ZERO, Vec3::X);
+    assert_eq!(bvh.validate(0), Ok(()));
+    assert_eq!(bvh.closest_hit(&ray, |_, _| unreachable!()), Ok(None));
+    assert_eq!(bvh.any_hit(&ray, |_| unreachable!()), Ok(false));
+
+    // One primitive: obvhs makes the root a leaf.
+    let one = build_bvh(&[], &[(Vec3::new(3.0, 0.0, 0.0), 1.0)], BuildQuality::Slow);
+    let bvh = one.as_bvh();
+    assert_eq!(bvh.nodes.len(), 1);
+    assert_eq!((bvh.nodes[0].prim_count, bvh.nodes[0].first_index), (1, 0));
+    assert_eq!(bvh.primitive_indices, [0]);
+    let got = bvh.closest_hit(&ray, |id, r| {
+        sphere_hit(r, Vec3::new(3.0, 0.0, 0.0), 1.0).filter(|_| id == 0)
+    });
+    assert_eq!(got.unwrap().unwrap().1.t, 2.0);
+    let away = Ray::new(Vec3::ZERO, -Vec3::X);
+    assert_eq!(bvh.any_hit(&away, |_| true), Ok(false));
+}
+
+#[test]
+fn invalid_rays_hit_nothing() {
+    let mut rng = Rng(4);
+    let scene = Scene::random(&mut rng, 50, 5, 1.0);
+    let owned = build(&scene, BuildQuality::Fast);
+    let bvh = owned.as_bvh();
+    for ray in [
+        Ray::new(Vec3::NAN, Vec3::X),
+        Ray::new(Vec3::ZERO, Vec3::ZERO),
+        Ray::new(Vec3::ZERO, Vec3::new(f32::INFINITY, 0.0, 0.0)),
+        Ray::segment(Vec3::ZERO, Vec3::X, f32::NAN, 1.0),
+    ] {
+        assert_eq!(bvh.closest_hit(&ray, |_, _| unreachable!()), Ok(None));
+        assert_eq!(bvh.any_hit(&ray, |_| unreachable!()), Ok(false));
+    }
+}
+
+#[test]
+fn obvhs_degenerate_inputs_build_valid_bvhs() {
+    // Identical boxes, a single point-sized sphere cluster, NaN/inf primitives left out.
+    let same = vec![(Vec3::ONE, 0.5); 100];
+    let owned = build_bvh(&[], &same, BuildQuality::Medium);
+    assert_eq!(owned.as_bvh().validate(100), Ok(()));
+    let ray = Ray::new(Vec3::new(1.0, 1.0, 5.0), -Vec3::Z);
+    let mut seen = Vec::new();
+    owned
+        .as_bvh()
+        .any_hit(&ray, |id| {
+            seen.push(id);
+            false
+        })
+        .unwrap();
+    seen.sort_unstable();
+    assert_eq!(seen, (0..100).collect::<Vec<_>>());
+
+    // 1000 copies of one triangle: obvhs's PLOC chains them (depth ~1000); build_bvh falls
+    // back to a balanced build, and every ray ties on all copies.
+    let copies = Scene {
+        tris: vec![[Vec3::ZERO, Vec3::X, Vec3::Y]; 1000],
+        spheres: vec![],
+    };
+    let owned = build(&copies, BuildQuality::Medium);
+    assert_eq!(owned.as_bvh().validate(1000), Ok(()));
+    let mut rng = Rng(6);
+    for _ in 0..200 {
+        assert_closest_agrees(&copies, owned.as_bvh(), &random_ray(&mut rng, 1.0));
+    }
+
+    let bad_tris = [
+        [Vec3::ZERO, Vec3::X, Vec3::Y],
+        [Vec3::NAN, Vec3::X, Vec3::Y],
+        [Vec3::ZERO, Vec3::INFINITY, Vec3::Y],
+        [Vec3::ZERO; 3], // degenerate but finite: kept
+    ];
+    let bad_spheres = [
+        (Vec3::ZERO, 1.0),
+        (Vec3::ZERO, 0.0),
+        (Vec3::NAN, 1.0),
+        (Vec3::ZERO, f32::MAX),
+    ];
+    let owned = build_bvh(&bad_tris, &bad_spheres, BuildQuality::Slow);
+    let mut ids = owned.bvh2.primitive_indices.clone();
+    ids.sort_unstable();
+    assert_eq!(ids, [0, 3, 4]);
+    assert_eq!(owned.as_bvh().validate(8), Ok(()));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Malformed BVHs
+
+fn unit_inner(first_child: u32) -> BvhNode {
+    BvhNode::inner(Vec3::ZERO, Vec3::ONE, first_child)
+}
+
+fn unit_leaf(first: u32, count: u32) -> BvhNode {
+    BvhNode::leaf(Vec3::ZERO, Vec3::ONE, first, count)
+}
+
+/// A ray through the unit box.
+fn unit_ray() -> Ray {
+    Ray::new(Vec3::new(0.5, 0.5, 5.0), -Vec3::Z)
+}
+
+/// Runs both queries on an unvalidated BVH with a "hit everything inside the unit box at
+/// t = 4 + id/1000" intersector (the nearest hit is the smallest reachable id) and returns their results (they must return, not panic or hang).
+fn run_queries(bvh: Bvh<'_>) -> (Result<Option<(u32, Hit)>, BvhError>, Result<bool, BvhError>) {
+    let ray = unit_ray();
+    let mut calls = 0usize;
+    let closest = bvh.closest_hit(&ray, |id, r| {
+        calls += 1;
+        let t = 4.0 + id as f32 * 1e-3;
+        (t < r.t_max).then(|| Hit {
+            t,
+            ..Hit::default()
+        })
+    });
+    let bound = bvh.nodes.len() * bvh.primitive_indices.len().max(1);
+    assert!(calls <= bound, "{calls} intersect calls > {bound}");
+    let any = bvh.any_hit(&ray, |_| false);
+    (closest, any)
+}
+
+#[test]
+fn child_out_of_range() {
+    let nodes = [unit_inner(1), unit_leaf(0, 1), unit_inner(7)];
+    let bvh = Bvh::new(&nodes, &[0]);
+    assert_eq!(bvh.validate(1), Err(BvhError::ChildOutOfRange));
+    // Node 2 is the second child of the root and points past the end.
+    let (c, a) = run_queries(bvh);
+    assert_eq!(
+        (c.map(|_| ()), a),
+        (
+            Err(BvhError::ChildOutOfRange),
+            Err(BvhError::ChildOutOfRange)
+        )
+    );
+    // first_index = u32::MAX: first_index + 1 must not overflow.
+    let nodes = [unit_inner(u32::MAX)];
+    assert_eq!(
+        Bvh::new(&nodes, &[]).validate(0),
+        Err(BvhError::ChildOutOfRange)
+    );
+    assert_eq!(
+        run_queries(Bvh::new(&nodes, &[])).1,
+        Err(BvhError::ChildOutOfRange)
+    );
+}
+
+#[test]
+fn cycle_and_self_loop() {
+    // 0 -> (1, 2); 1 -> (3, 4); 3 -> (1, 2): back to an ancestor's pair.
+    let nodes = [
+        unit_inner(1),
+        unit_inner(3),
+        unit_leaf(0, 1),
+        unit_inner(1),
+        unit_leaf(1, 1),
+    ];
+    let bvh = Bvh::new(&nodes, &[0, 1]);
+    assert_eq!(bvh.validate(2), Err(BvhError::Cycle));
+    let (c, a) = run_queries(bvh);
+    assert!(
+        matches!(c, Err(BvhError::Cycle | BvhError::StackOverflow)),
+        "{c:?}"
+    );
+    assert!(
+        matches!(a, Err(BvhError::Cycle | BvhError::StackOverflow)),
+        "{a:?}"
+    );
+
+    // Self-loop at the root, small and large arrays (large: caught on the 65-deep path).
+    for extra in [1usize, 500] {
+        let mut nodes = vec![unit_inner(0)];
+        nodes.extend(std::iter::repeat(unit_leaf(0, 1)).take(extra));
+        let bvh = Bvh::new(&nodes, &[0]);
+        assert_eq!(bvh.validate(1), Err(BvhError::Cycle), "extra {extra}");
+        let (c, a) = run_queries(bvh);
+        assert!(
+            matches!(c, Err(BvhError::Cycle | BvhError::StackOverflow)),
+            "{c:?}"
+        );
+        assert!(
+            matches!(a, Err(BvhError::Cycle | BvhError::StackOverflow)),
+            "{a:?}"
+        );
+    }
+    // Self-loop whose second child misses the ray: no stack growth, only the visit budget
+    // stops the walk.
+    let far = BvhNode::leaf(Vec3::splat(10.0), Vec3::splat(11.0), 0, 1);
+    let nodes = [unit_inner(1), unit_inner(1), far];
+    let bvh = Bvh::new(&nodes, &[0]);
+    assert_eq!(bvh.validate(1), Err(BvhError::BoxNotNested));
+    let (c, a) = run_queries(bvh);
+    assert_eq!(
+        (c.map(|_| ()), a),
+        (Err(BvhError::Cycle), Err(BvhError::Cycle))
+    );
+
+    // A subtree shared by two parents: 0 -> (1, 2), 1 -> (3, 4), 2 -> (3, 4).
+    let nodes = [
+        unit_inner(1),
+        unit_inner(3),
+        unit_inner(3),
+        unit_leaf(0, 1),
+        unit_leaf(1, 1),
+    ];
+    let bvh = Bvh::new(&nodes, &[0, 1]);
+    assert_eq!(bvh.validate(2), Err(BvhError::Cycle));
+    let (c, a) = run_queries(bvh);
+    assert!(
+        matches!(c, Err(BvhError::Cycle) | Ok(Some((0, _)))),
+        "{c:?}"
+    );
+    assert!(matches!(a, Err(BvhError::Cycle) | Ok(false)), "{a:?}");
+}
+
+#[test]
+fn leaf_range_and_primitive_index() {
+    // Leaf range past primitive_indices, also with a range end that overflows u32.
+    for (first, count) in [
+        (1, 2),
+        (0, 3),
+        (u32::MAX, 1),
+        (1, u32::MAX),
+        (0, 0x8000_0001),
+    ] {
+        let nodes = [unit_inner(1), unit_leaf(0, 1), unit_leaf(first, count)];
+        let bvh = Bvh::new(&nodes, &[0, 1]);
+        assert_eq!(
+            bvh.validate(2),
+            Err(BvhError::LeafOutOfRange),
+            "{first} {count}"
+        );
+        let (c, a) = run_queries(bvh);
+        assert_eq!(c.map(|_| ()), Err(BvhError::LeafOutOfRange));
+        assert_eq!(a, Err(BvhError::LeafOutOfRange));
+    }
+    // A primitive index >= primitive_count: validate rejects it; traversal just passes the id on.
+    let nodes = [unit_inner(1), unit_leaf(0, 1), unit_leaf(1, 1)];
+    let bvh = Bvh::new(&nodes, &[0, 7]);
+    assert_eq!(bvh.validate(2), Err(BvhError::PrimitiveOutOfRange));
+    assert_eq!(bvh.validate(8), Ok(()));
+    let (c, a) = run_queries(bvh);
+    assert_eq!(c.unwrap().unwrap().0, 0);
+    assert_eq!(a, Ok(false));
+}
+
+/// A chain `depth` inner levels deep: every inner node's pair is (inner, leaf) or (leaf,
+/// inner), all boxes the unit box, so the deepest leaf has depth `depth`.
+fn chain(depth: usize, inner_first: bool) -> (Vec<BvhNode>, Vec<u32>) {
+    let mut nodes = vec![unit_inner(1)];
+    for level in 0..depth {
+        let pair = nodes.len() as u32;
+        let next_pair = pair + 2;
+        let leaf = unit_leaf(level as u32, 1);
+        let inner = if level + 1 == depth {
+            unit_leaf(depth as u32, 1)
+        } else {
+            unit_inner(next_pair)
+        };
+        if inner_first {
+            nodes.extend([inner, leaf]);
+        } else {
+            nodes.extend([leaf, inner]);
+        }
+    }
+    (nodes, (0..=depth as u32).collect())
+}
+
+#[test]
+fn depth_limit() {
+    for inner_first in [true, false] {
+        let (nodes, idx) = chain(MAX_TRAVERSAL_DEPTH, inner_first);
+        let bvh = Bvh::new(&nodes, &idx);
+        assert_eq!(bvh.validate(idx.len()), Ok(()));
+        let (c, a) = run_queries(bvh);
+        assert_eq!(c.unwrap().unwrap().0, 0);
+        assert_eq!(a, Ok(false));
+
+        let (nodes, idx) = chain(MAX_TRAVERSAL_DEPTH + 1, inner_first);
+        let bvh = Bvh::new(&nodes, &idx);
+        assert_eq!(bvh.validate(idx.len()), Err(BvhError::TooDeep));
+        let (c, a) = run_queries(bvh);
+        if inner_first {
+            // Every level pushes its leaf: the 65th push overflows, and says so.
+            assert_eq!(c.map(|_| ()), Err(BvhError::StackOverflow));
+            assert_eq!(a, Err(BvhError::StackOverflow));
+        } else {
+            // Leaves first: the stack never grows, the answer is right.
+            assert_eq!(c.unwrap().unwrap().0, 0);
+            assert_eq!(a, Ok(false));
+        }
+    }
+}
+
+#[test]
+fn nan_and_unnested_boxes() {
+    for lane in 0..6 {
+        let mut nodes = [unit_inner(1), unit_leaf(0, 1), unit_leaf(1, 1)];
+        if lane < 3 {
+            nodes[2].min[lane] = f32::NAN;
+        } else {
+            nodes[0].max[lane - 3] = f32::NAN;
+        }
+        let bvh = Bvh::new(&nodes, &[0, 1]);
+        assert_eq!(bvh.validate(2), Err(BvhError::NanBox));
+        // NaN slabs are conservatively entered: the answer is the true nearest.
+        let (c, a) = run_queries(bvh);
+        assert_eq!(c.unwrap().unwrap().0, 0);
+        assert_eq!(a, Ok(false));
+    }
+    // The pad lane is not part of the box.
+    let mut nodes = [unit_inner(1), unit_leaf(0, 1), unit_leaf(1, 1)];
+    nodes[1].min[3] = f32::NAN;
+    assert_eq!(Bvh::new(&nodes, &[0, 1]).validate(2), Ok(()));
+    // A child sticking out of its parent.
+    nodes[2].max[1] = 2.0;
+    assert_eq!(
+        Bvh::new(&nodes, &[0, 1]).validate(2),
+        Err(BvhError::BoxNotNested)
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// Mutation fuzzing
+
+fn fuzz_scene() -> &'static (Scene, OwnedBvh) {
+    static SCENE: std::sync::OnceLock<(Scene, OwnedBvh)> = std::sync::OnceLock::new();
+    SCENE.get_or_init(|| {
+        let mut rng = Rng(5);
+        let scene = Scene::random(&mut rng, 60, 10, 2.0);
+        let owned = build(&scene, BuildQuality::Medium);
+        (scene, owned)
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// Random field mutations of a valid BVH: validate and both queries always return
+    /// (the intersect-call bound holds), and mutating only the ignored words changes nothing.
+    #[test]
+    fn mutated_bvh_never_panics(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), 0usize..16, any::<u32>()), 1..4),
+        ray_seed in any::<u64>(),
+    ) {
+        let (scene, owned) = fuzz_scene();
+        prop_assert_eq!(owned.as_bvh().validate(scene.count()), Ok(()));
+        let mut nodes = owned.nodes().to_vec();
+        let mut idx = owned.bvh2.primitive_indices.clone();
+        let mut only_ignored = true;
+        for &(at, field, value) in &edits {
+            let n = at.get_mut(&mut nodes);
+            let small = value % (nodes_len_hint() as u32); // small values hit interesting cases
+            match field {
+                0..=2 => n.min[field] = f32::from_bits(value),
+                3..=5 => n.max[field - 3] = f32::from_bits(value),
+                6 => n.prim_count = value % 4,
+                7 => n.prim_count = value,
+                8 => n.first_index = small,
+                9 => n.first_index = value,
+                10 => { n.meta1 = value; }
+                11 => { n.meta2 = value; }
+                12 => { n.min[3] = f32::from_bits(value); n.max[3] = f32::from_bits(!value); }
+                13 => { let k = value as usize % idx.len().max(1); if let Some(s) = idx.get_mut(k) { *s = small; } }
+                14 => { idx.truncate(value as usize % (idx.len() + 1)); }
+                _ => { let m = nodes.len(); nodes.truncate(1 + value as usize % m); }
+            }
+            only_ignored &= (10..=12).contains(&field);
+        }
+        let bvh = Bvh::new(&nodes, &idx);
+        let valid = bvh.validate(scene.count());
+        prop_assert!(!only_ignored || valid.is_ok());
+        let mut rng = Rng(ray_seed);
+        for _ in 0..4 {
+            let ray = random_ray(&mut rng, 2.0);
+            let mut calls = 0usize;
+            let closest = bvh.closest_hit(&ray, |id, r| { calls += 1; scene.intersect(id, r) });
+            prop_assert!(calls <= nodes.len() * idx.len().max(1));
+            let any = bvh.any_hit(&ray, |id| scene.intersect(id, &ray).is_some());
+            if only_ignored {
+                prop_assert_eq!(closest.unwrap(), owned.as_bvh().closest_hit(&ray, |id, r| scene.intersect(id, r)).unwrap());
+                prop_assert_eq!(any.unwrap(), !scene.brute_hits(&ray).is_empty());
+            }
+            if valid.is_ok() {
+                // A validated BVH never errors during traversal.
+                prop_assert!(closest.is_ok() && any.is_ok());
+            }
+        }
+    }
+}
+
+/// Range for "small" mutated indices, around the fuzz BVH's node count.
+fn nodes_len_hint() -> usize {
+    256
+}
+
+/// The unpadded textbook slab test (for comparison only).
+fn naive_slab(ray: &Ray, lo: Vec3, hi: Vec3) -> bool {
+    let inv = Vec3::ONE / ray.dir;
+    let (mut t0, mut t1) = (ray.t_min, ray.t_max);
+    for a in 0..3 {
+        let (n, f) = (
+            (lo[a] - ray.origin[a]) * inv[a],
+            (hi[a] - ray.origin[a]) * inv[a],
+        );
+        let (n, f) = if n > f { (f, n) } else { (n, f) };
+        if n > t0 {
+            t0 = n;
+        }
+        if f < t1 {
+            t1 = f;
+        }
+    }
+    t0 <= t1
+}
+
+#[test]
+fn padded_slab_never_culls_a_vertex_hit() {
+    // Rays aimed exactly at triangle vertices and edge midpoints from far away: the exact hit
+    // lies on the box boundary, where rounding decides. Ize's padding keeps every such box;
+    // the textbook slab test culls some (counted, printed).
+    let mut rng = Rng(7);
+    let (mut hits, mut naive_misses) = (0, 0);
+    for _ in 0..100_000 {
+        let scale = [1e-3, 1.0, 1e3, 1e5][rng.below(4)];
+        let c = rng.v(-scale, scale);
+        let tri = [
+            c + rng.v(-scale, scale),
+            c + rng.v(-scale, scale),
+            c + rng.v(-scale, scale),
+        ];
+        let target = match rng.below(3) {
+            0 => tri[0],
+            1 => (tri[1] + tri[2]) * 0.5,
+            _ => tri[2],
+        };
+        let o = target + rng.v(-50.0 * scale, 50.0 * scale);
+        let ray = Ray::new(o, target - o);
+        if tri_hit(&ray, tri[0], tri[1], tri[2]).is_none() {
+            continue;
+        }
+        hits += 1;
+        let (lo, hi) = (
+            tri[0].min(tri[1]).min(tri[2]),
+            tri[0].max(tri[1]).max(tri[2]),
+        );
+        let inv = whitted::bvh::inv_dir(ray.dir);
+        let entry = whitted::bvh::ray_aabb(ray.origin, inv, ray.t_min, ray.t_max, lo, hi);
+        assert!(entry.is_some(), "{ray:?} {tri:?}");
+        naive_misses += !naive_slab(&ray, lo, hi) as usize;
+    }
+    eprintln!("{hits} boundary hits; the unpadded slab test culls {naive_misses}");
+    assert!(hits > 10_000);
+}
+
+/// A random heightfield mesh: `n x n` cells, two triangles each, sharing vertices and edges.
+fn heightfield(rng: &mut Rng, n: usize, scale: f32) -> Scene {
+    let h: Vec<f32> = (0..(n + 1) * (n + 1))
+        .map(|_| rng.f(-0.3, 0.3) * scale)
+        .collect();
+    let p = |i: usize, j: usize| Vec3::new(i as f32 * scale, h[i * (n + 1) + j], j as f32 * scale);
+    let mut tris = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            tris.push([p(i, j), p(i + 1, j), p(i, j + 1)]);
+            tris.push([p(i + 1, j), p(i + 1, j + 1), p(i, j + 1)]);
+        }
+    }
+    Scene {
+        tris,
+        spheres: vec![],
+    }
+}
+
+#[test]
+fn rays_through_shared_vertices_and_edges() {
+    // Up to six triangles meet at a vertex and their computed t differ in the last bits; the
+    // BVH must still return brute force's nearest (its pruning margin covers the
+    // intersector's rounding, which Ize's box padding alone does not).
+    let mut rng = Rng(8);
+    for scale in [1e-2, 1.0, 1e3] {
+        let scene = heightfield(&mut rng, 24, scale);
+        let owned = build(&scene, BuildQuality::Medium);
+        let bvh = owned.as_bvh();
+        bvh.validate(scene.count()).unwrap();
+        let mut hits = 0;
+        for _ in 0..8000 {
+            let [a, b, _] = scene.tris[rng.below(scene.tris.len())];
+            let target = if rng.below(2) == 0 { a } else { (a + b) * 0.5 };
+            let far = [2.0, 40.0, 2000.0][rng.below(3)] * scale;
+            let o = target + rng.v(-far, far) + Vec3::Y * far;
+            let ray = Ray::new(o, target - o);
+            assert_closest_agrees(&scene, bvh, &ray);
+            hits += scene.brute_closest(&ray).is_some() as usize;
+        }
+        assert!(hits > 6000, "{hits}");
+    }
+}
