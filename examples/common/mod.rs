@@ -2,6 +2,8 @@
 //! of the ray statistics.
 #![allow(dead_code)]
 
+pub mod mesh;
+
 use std::time::Instant;
 
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
