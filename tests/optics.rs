@@ -587,10 +587,22 @@ fn critical_angle_matches_reference() {
     }
     eprintln!("critical_angle: max error {max:.3} ulps");
     assert!(max <= 0.5 + 1e-9);
-    // η → 1: θc → 90° accurately (f32 asinf of the f32 quotient would be off by ~1e-5 rad).
+    // η → 1: θc → 90°, where asin amplifies the rounding of an f32 quotient n2/n1 by
+    // 1/sqrt(1 - (n2/n1)²). Measure ours against the f32 route libm::asinf(n2 / n1).
+    let (mut ours, mut f32_route) = (0f64, 0f64);
+    for i in 1..4000 {
+        let n1 = 1.0 + i as f32 * 3.7e-6;
+        let n2 = 1.0 + i as f32 * 1.3e-6;
+        let want = (n2 as f64 / n1 as f64).asin();
+        ours = ours.max(ulps(critical_angle(n1, n2).unwrap(), want));
+        f32_route = f32_route.max(ulps(libm::asinf(n2 / n1), want));
+    }
+    eprintln!("critical_angle near η = 1: max error {ours:.3} ulps (libm::asinf(n2 / n1): {f32_route:.1} ulps)");
+    assert!(ours <= 0.5 + 1e-9);
+    assert!(f32_route > 10.0 * ours.max(0.1));
     let theta = critical_angle(1.000_000_1, 1.0).unwrap() as f64;
     let want = (1.0 / 1.000_000_119_209_289_6f64).asin();
-    assert!((theta - want).abs() < 1e-7 && theta < core::f64::consts::FRAC_PI_2);
+    assert!(ulps(theta as f32, want) <= 0.5 + 1e-9 && theta < core::f64::consts::FRAC_PI_2);
     assert_eq!(critical_angle(1.5, 1.5), None);
     assert_eq!(critical_angle(1.0, 1.5), None);
 }
