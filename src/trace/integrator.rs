@@ -198,11 +198,11 @@ fn trace_tree<const REFLECT: bool, const TRANSMIT: bool, const ABSORB: bool, con
         let n = sh.hit.normal;
         let n_f = if d.dot(n) < 0.0 { n } else { -n };
         color +=
-            w * local::<TRANSMIT, ABSORB>(ps, opts, &mat, sh.hit.point, n_f, d, &p.media, stats)?;
+            w * local::<TRANSMIT, ABSORB>(ps, opts, mat, sh.hit.point, n_f, d, &p.media, stats)?;
         if !REFLECT || !mat.reflects() {
             continue;
         }
-        let sp = split::<TRANSMIT>(ps, &mat, sh.material, d, n, &p.media);
+        let sp = split::<TRANSMIT>(ps, mat, sh.material, d, n, &p.media);
         if sp.overflow {
             stats.media_overflows += 1;
         }

@@ -284,12 +284,12 @@ impl<'a> PreparedScene<'a> {
 
     /// The material at `index` (validated by `prepare`, so the fallback is never taken).
     #[inline]
-    pub(crate) fn material(&self, index: u32) -> Material {
+    pub(crate) fn material(&self, index: u32) -> &Material {
+        static FALLBACK: Material = Material::diffuse(Vec3::ZERO);
         self.scene
             .materials
             .get(index as usize)
-            .copied()
-            .unwrap_or_default()
+            .unwrap_or(&FALLBACK)
     }
 }
 

@@ -33,8 +33,17 @@ pub(crate) fn spawn(p: Vec3, n_side: Vec3, dir: Vec3, t_max: f32, opts: &TraceOp
 /// A shadow segment from `p` (leaving on the side of `n_f`) to `light`, `t ∈ (·, 1)`.
 #[inline]
 fn shadow_ray(p: Vec3, n_f: Vec3, light: Vec3, opts: &TraceOptions) -> Ray {
-    let origin = spawn(p, n_f, Vec3::ZERO, 1.0, opts).origin;
-    spawn(p, n_f, light - origin, 1.0, opts)
+    match opts.self_occlusion {
+        SelfOcclusion::Epsilon => spawn(p, n_f, light - p, 1.0, opts),
+        SelfOcclusion::NormalOffset => {
+            let o = offset_along_normal(p, n_f, opts.epsilon);
+            Ray::segment(o, light - o, 0.0, 1.0)
+        }
+        SelfOcclusion::Robust => {
+            let o = offset_ray_origin(p, n_f);
+            Ray::segment(o, light - o, 0.0, 1.0)
+        }
+    }
 }
 
 /// `albedo·(k_d·L_diffuse + k_a·L_ambient) + k_s·L_highlight` at `p` with facing normal `n_f`,
