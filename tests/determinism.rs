@@ -92,6 +92,26 @@ fn digest() -> (u64, u64) {
         ));
         d.v(beer(Vec3::new(n1, n2, 0.1), cos_i * 10.0));
     }
+    // The whole trace: Whitted's scene, every pixel's radiance.
+    let demo = whitted::scenes::whitted_1980(48, 36);
+    let ps = demo.scene.scene().prepare().unwrap();
+    let mut rgb = vec![0.0f32; 3 * 48 * 36];
+    let mut stats = whitted::trace::TraceStats::default();
+    whitted::trace::render_rows(
+        &ps,
+        &demo.camera,
+        &demo.options,
+        48,
+        36,
+        0,
+        36,
+        &mut rgb,
+        &mut stats,
+    )
+    .unwrap();
+    for c in rgb {
+        d.f(c);
+    }
     (d.0.finish(), d.1)
 }
 

@@ -87,6 +87,39 @@ fn optics_and_intersections_never_allocate() {
 }
 
 #[test]
+fn tracing_a_scene_never_allocates() {
+    // Scene building (BVH, vectors) allocates on the host side; the trace itself must not.
+    let demo = whitted::scenes::whitted_1980(40, 30);
+    let mut rgb = vec![0.0f32; 3 * 40 * 30];
+    let mut stats = whitted::trace::TraceStats::default();
+    let before = allocations();
+    let ps = demo.scene.scene().prepare().unwrap();
+    whitted::trace::render_rows(
+        &ps,
+        &demo.camera,
+        &demo.options,
+        40,
+        30,
+        0,
+        30,
+        &mut rgb,
+        &mut stats,
+    )
+    .unwrap();
+    let after = allocations();
+    assert!(
+        stats.transmission_rays > 0 && stats.shadow_rays > 0,
+        "the scene exercised little: {stats:?}"
+    );
+    assert_eq!(
+        after - before,
+        0,
+        "prepare + render allocated {} times",
+        after - before
+    );
+}
+
+#[test]
 fn the_counter_counts() {
     // The proof above is only worth something if the allocator really counts.
     let before = allocations();
