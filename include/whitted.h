@@ -174,8 +174,8 @@ const char *wt_version(void);
  * };
  * let center = WtVec3 { x: 0.0, y: 0.0, z: 0.0 };
  * let mut hit = WtHit::default();
- * let found = unsafe { wt_ray_sphere(&ray, center, 1.0, &mut hit) };
- * assert_eq!(found, whitted::ray_sphere(&ray.into(), center.into(), 1.0).is_some());
+ * assert!(unsafe { wt_ray_sphere(&ray, center, 1.0, &mut hit) });
+ * assert_eq!((hit.t, hit.point.z, hit.normal.z), (4.0, -1.0, -1.0));
  * assert!(!unsafe { wt_ray_sphere(std::ptr::null(), center, 1.0, &mut hit) });
  * ```
  */
@@ -203,8 +203,9 @@ bool wt_ray_sphere(const struct WtRay *ray,
  * };
  * let center = WtVec3 { x: 0.0, y: 0.0, z: 0.0 };
  * let mut hit = WtHit::default();
- * let found = unsafe { wt_ray_sphere_naive(&ray, center, 1.0, &mut hit) };
- * assert_eq!(found, whitted::ray_sphere_naive(&ray.into(), center.into(), 1.0).is_some());
+ * assert!(unsafe { wt_ray_sphere_naive(&ray, center, 1.0, &mut hit) });
+ * assert_eq!((hit.t, hit.normal.z), (4.0, -1.0));
+ * assert!(!unsafe { wt_ray_sphere_naive(&ray, center, -1.0, &mut hit) }); // radius <= 0
  * ```
  */
 bool wt_ray_sphere_naive(const struct WtRay *ray,
@@ -230,9 +231,10 @@ bool wt_ray_sphere_naive(const struct WtRay *ray,
  * let ray = WtRay { origin: v(0.2, 0.2, -1.0), dir: v(0.0, 0.0, 1.0), t_min: 0.0, t_max: 10.0 };
  * let (a, b, c) = (v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0));
  * let mut hit = WtHit::default();
- * let found = unsafe { wt_ray_triangle(&ray, a, b, c, &mut hit) };
- * let rust = whitted::ray_triangle(&ray.into(), a.into(), b.into(), c.into());
- * assert_eq!(found, rust.is_some());
+ * assert!(unsafe { wt_ray_triangle(&ray, a, b, c, &mut hit) });
+ * assert!((hit.t - 1.0).abs() < 1e-6 && (hit.u - 0.2).abs() < 1e-6 && (hit.v - 0.2).abs() < 1e-6);
+ * assert_eq!(hit.normal, v(0.0, 0.0, 1.0));
+ * assert!(!unsafe { wt_ray_triangle(&ray, a, b, b, &mut hit) }); // degenerate
  * ```
  */
 bool wt_ray_triangle(const struct WtRay *ray,
@@ -256,9 +258,9 @@ bool wt_ray_triangle(const struct WtRay *ray,
  * let ray = WtRay { origin: v(0.2, 0.2, -1.0), dir: v(0.0, 0.0, 1.0), t_min: 0.0, t_max: 10.0 };
  * let (a, b, c) = (v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0));
  * let mut hit = WtHit::default();
- * let found = unsafe { wt_ray_triangle_fast(&ray, a, b, c, &mut hit) };
- * let rust = whitted::ray_triangle_fast(&ray.into(), a.into(), b.into(), c.into());
- * assert_eq!(found, rust.is_some());
+ * assert!(unsafe { wt_ray_triangle_fast(&ray, a, b, c, &mut hit) });
+ * assert!((hit.t - 1.0).abs() < 1e-6 && (hit.u - 0.2).abs() < 1e-6 && (hit.v - 0.2).abs() < 1e-6);
+ * assert_eq!(hit.normal, v(0.0, 0.0, 1.0));
  * ```
  */
 bool wt_ray_triangle_fast(const struct WtRay *ray,
@@ -283,9 +285,9 @@ bool wt_ray_triangle_fast(const struct WtRay *ray,
  * let v = |x, y, z| WtVec3 { x, y, z };
  * let ray = WtRay { origin: v(0.0, 2.0, 0.0), dir: v(0.0, -1.0, 0.0), t_min: 0.0, t_max: 10.0 };
  * let mut hit = WtHit::default();
- * let found = unsafe { wt_ray_plane(&ray, v(0.0, 1.0, 0.0), 0.0, &mut hit) };
- * let rust = whitted::ray_plane(&ray.into(), whitted::Vec3::Y, 0.0);
- * assert_eq!(found, rust.is_some());
+ * assert!(unsafe { wt_ray_plane(&ray, v(0.0, 2.0, 0.0), 0.0, &mut hit) });
+ * assert_eq!((hit.t, hit.point, hit.normal), (2.0, v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0)));
+ * assert!(!unsafe { wt_ray_plane(&ray, v(0.0, 0.0, 0.0), 0.0, &mut hit) }); // zero normal
  * ```
  */
 bool wt_ray_plane(const struct WtRay *ray,
@@ -321,8 +323,11 @@ struct WtVec3 wt_reflect(struct WtVec3 d,
  * let d = WtVec3 { x: 0.0, y: -1.0, z: 0.0 };
  * let n = WtVec3 { x: 0.0, y: 1.0, z: 0.0 };
  * let mut t = WtVec3::default();
- * let ok = unsafe { wt_refract(d, n, 1.0, 1.5, &mut t) };
- * assert_eq!(ok, whitted::refract(d.into(), n.into(), 1.0, 1.5).is_some());
+ * assert!(unsafe { wt_refract(d, n, 1.0, 1.5, &mut t) });
+ * assert_eq!(t, d); // normal incidence passes straight through
+ * let steep = WtVec3 { x: 0.8, y: -0.6, z: 0.0 };
+ * assert!(!unsafe { wt_refract(steep, n, 1.5, 1.0, &mut t) }); // total internal reflection
+ * assert_eq!(t, d); // left untouched
  * assert!(!unsafe { wt_refract(d, n, 1.0, 1.5, std::ptr::null_mut()) });
  * ```
  */
@@ -346,8 +351,9 @@ bool wt_refract(struct WtVec3 d,
  * ```
  * use whitted::capi::wt_critical_angle;
  * let mut theta = 0.0_f32;
- * let ok = unsafe { wt_critical_angle(1.5, 1.0, &mut theta) };
- * assert_eq!(ok, whitted::critical_angle(1.5, 1.0).is_some());
+ * assert!(unsafe { wt_critical_angle(1.5, 1.0, &mut theta) });
+ * assert!((theta - (1.0_f32 / 1.5).asin()).abs() < 1e-6); // 41.81 degrees
+ * assert!(!unsafe { wt_critical_angle(1.0, 1.5, &mut theta) }); // n1 <= n2
  * assert!(!unsafe { wt_critical_angle(1.5, 1.0, std::ptr::null_mut()) });
  * ```
  */
@@ -361,7 +367,9 @@ bool wt_critical_angle(float n1,
  *
  * ```
  * use whitted::capi::wt_fresnel;
- * assert_eq!(wt_fresnel(1.0, 1.0, 1.5).to_bits(), whitted::fresnel_dielectric(1.0, 1.0, 1.5).to_bits());
+ * assert!((wt_fresnel(1.0, 1.0, 1.5) - 0.04).abs() < 1e-6); // ((1.5 - 1) / (1.5 + 1))^2
+ * assert_eq!(wt_fresnel(0.5, 1.5, 1.0), 1.0); // past the critical angle
+ * assert!(wt_fresnel(0.5, 1.0, -1.5).is_nan());
  * ```
  */
 float wt_fresnel(float cos_i,
@@ -382,6 +390,7 @@ float wt_fresnel(float cos_i,
  * unsafe { wt_fresnel_sp(0.5, 1.0, 1.5, &mut rs, &mut rp) };
  * let f = whitted::fresnel_dielectric_sp(0.5, 1.0, 1.5);
  * assert_eq!((rs.to_bits(), rp.to_bits()), (f.rs.to_bits(), f.rp.to_bits()));
+ * assert!(rs > rp); // s-polarized light reflects more
  * ```
  */
 void wt_fresnel_sp(float cos_i,
@@ -397,7 +406,8 @@ void wt_fresnel_sp(float cos_i,
  * ```
  * use whitted::capi::wt_fresnel_dielectric_sp;
  * let f = wt_fresnel_dielectric_sp(1.0, 1.0, 1.5);
- * assert_eq!(f.cos_t.to_bits(), whitted::fresnel_dielectric_sp(1.0, 1.0, 1.5).cos_t.to_bits());
+ * assert!((f.rs - 0.04).abs() < 1e-6 && (f.rp - 0.04).abs() < 1e-6 && f.cos_t == 1.0);
+ * assert_eq!(wt_fresnel_dielectric_sp(0.5, 1.5, 1.0).cos_t, 0.0); // total internal reflection
  * ```
  */
 struct WtFresnelDielectric wt_fresnel_dielectric_sp(float cos_i,
@@ -410,7 +420,8 @@ struct WtFresnelDielectric wt_fresnel_dielectric_sp(float cos_i,
  *
  * ```
  * use whitted::capi::wt_schlick;
- * assert_eq!(wt_schlick(0.3, 1.5, 1.0).to_bits(), whitted::schlick(0.3, 1.5, 1.0).to_bits());
+ * assert!((wt_schlick(1.0, 1.0, 1.5) - 0.04).abs() < 1e-6); // R0 at normal incidence
+ * assert_eq!(wt_schlick(0.5, 1.5, 1.0), 1.0); // past the critical angle
  * ```
  */
 float wt_schlick(float cos_i,
@@ -426,8 +437,9 @@ float wt_schlick(float cos_i,
  * let eta = WtVec3 { x: 0.2, y: 0.9, z: 1.1 };
  * let k = WtVec3 { x: 3.9, y: 2.4, z: 2.3 };
  * let r = wt_fresnel_conductor(1.0, eta, k);
- * let rust = whitted::fresnel_conductor(1.0, eta.into(), k.into());
- * assert_eq!(r.x.to_bits(), rust.x.to_bits());
+ * // Normal incidence: ((η - 1)² + κ²) / ((η + 1)² + κ²) per channel.
+ * let want = (0.8_f32 * 0.8 + 3.9 * 3.9) / (1.2 * 1.2 + 3.9 * 3.9);
+ * assert!((r.x - want).abs() < 1e-5);
  * ```
  */
 struct WtVec3 wt_fresnel_conductor(float cos_i,
@@ -442,7 +454,8 @@ struct WtVec3 wt_fresnel_conductor(float cos_i,
  * use whitted::capi::{wt_beer, WtVec3};
  * let sigma = WtVec3 { x: 0.0, y: 0.5, z: 1.0 };
  * let t = wt_beer(sigma, 2.0);
- * assert_eq!(t.z.to_bits(), whitted::beer(sigma.into(), 2.0).z.to_bits());
+ * assert_eq!(t.x, 1.0);
+ * assert!((t.z - (-2.0_f32).exp()).abs() < 1e-6);
  * ```
  */
 struct WtVec3 wt_beer(struct WtVec3 sigma,

@@ -57,8 +57,8 @@ unsafe fn intersect(
 /// };
 /// let center = WtVec3 { x: 0.0, y: 0.0, z: 0.0 };
 /// let mut hit = WtHit::default();
-/// let found = unsafe { wt_ray_sphere(&ray, center, 1.0, &mut hit) };
-/// assert_eq!(found, whitted::ray_sphere(&ray.into(), center.into(), 1.0).is_some());
+/// assert!(unsafe { wt_ray_sphere(&ray, center, 1.0, &mut hit) });
+/// assert_eq!((hit.t, hit.point.z, hit.normal.z), (4.0, -1.0, -1.0));
 /// assert!(!unsafe { wt_ray_sphere(std::ptr::null(), center, 1.0, &mut hit) });
 /// ```
 #[no_mangle]
@@ -91,8 +91,9 @@ pub unsafe extern "C" fn wt_ray_sphere(
 /// };
 /// let center = WtVec3 { x: 0.0, y: 0.0, z: 0.0 };
 /// let mut hit = WtHit::default();
-/// let found = unsafe { wt_ray_sphere_naive(&ray, center, 1.0, &mut hit) };
-/// assert_eq!(found, whitted::ray_sphere_naive(&ray.into(), center.into(), 1.0).is_some());
+/// assert!(unsafe { wt_ray_sphere_naive(&ray, center, 1.0, &mut hit) });
+/// assert_eq!((hit.t, hit.normal.z), (4.0, -1.0));
+/// assert!(!unsafe { wt_ray_sphere_naive(&ray, center, -1.0, &mut hit) }); // radius <= 0
 /// ```
 #[no_mangle]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
@@ -127,9 +128,10 @@ pub unsafe extern "C" fn wt_ray_sphere_naive(
 /// let ray = WtRay { origin: v(0.2, 0.2, -1.0), dir: v(0.0, 0.0, 1.0), t_min: 0.0, t_max: 10.0 };
 /// let (a, b, c) = (v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0));
 /// let mut hit = WtHit::default();
-/// let found = unsafe { wt_ray_triangle(&ray, a, b, c, &mut hit) };
-/// let rust = whitted::ray_triangle(&ray.into(), a.into(), b.into(), c.into());
-/// assert_eq!(found, rust.is_some());
+/// assert!(unsafe { wt_ray_triangle(&ray, a, b, c, &mut hit) });
+/// assert!((hit.t - 1.0).abs() < 1e-6 && (hit.u - 0.2).abs() < 1e-6 && (hit.v - 0.2).abs() < 1e-6);
+/// assert_eq!(hit.normal, v(0.0, 0.0, 1.0));
+/// assert!(!unsafe { wt_ray_triangle(&ray, a, b, b, &mut hit) }); // degenerate
 /// ```
 #[no_mangle]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
@@ -162,9 +164,9 @@ pub unsafe extern "C" fn wt_ray_triangle(
 /// let ray = WtRay { origin: v(0.2, 0.2, -1.0), dir: v(0.0, 0.0, 1.0), t_min: 0.0, t_max: 10.0 };
 /// let (a, b, c) = (v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0));
 /// let mut hit = WtHit::default();
-/// let found = unsafe { wt_ray_triangle_fast(&ray, a, b, c, &mut hit) };
-/// let rust = whitted::ray_triangle_fast(&ray.into(), a.into(), b.into(), c.into());
-/// assert_eq!(found, rust.is_some());
+/// assert!(unsafe { wt_ray_triangle_fast(&ray, a, b, c, &mut hit) });
+/// assert!((hit.t - 1.0).abs() < 1e-6 && (hit.u - 0.2).abs() < 1e-6 && (hit.v - 0.2).abs() < 1e-6);
+/// assert_eq!(hit.normal, v(0.0, 0.0, 1.0));
 /// ```
 #[no_mangle]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
@@ -198,9 +200,9 @@ pub unsafe extern "C" fn wt_ray_triangle_fast(
 /// let v = |x, y, z| WtVec3 { x, y, z };
 /// let ray = WtRay { origin: v(0.0, 2.0, 0.0), dir: v(0.0, -1.0, 0.0), t_min: 0.0, t_max: 10.0 };
 /// let mut hit = WtHit::default();
-/// let found = unsafe { wt_ray_plane(&ray, v(0.0, 1.0, 0.0), 0.0, &mut hit) };
-/// let rust = whitted::ray_plane(&ray.into(), whitted::Vec3::Y, 0.0);
-/// assert_eq!(found, rust.is_some());
+/// assert!(unsafe { wt_ray_plane(&ray, v(0.0, 2.0, 0.0), 0.0, &mut hit) });
+/// assert_eq!((hit.t, hit.point, hit.normal), (2.0, v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0)));
+/// assert!(!unsafe { wt_ray_plane(&ray, v(0.0, 0.0, 0.0), 0.0, &mut hit) }); // zero normal
 /// ```
 #[no_mangle]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]

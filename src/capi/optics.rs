@@ -35,8 +35,11 @@ pub extern "C" fn wt_reflect(d: WtVec3, n: WtVec3) -> WtVec3 {
 /// let d = WtVec3 { x: 0.0, y: -1.0, z: 0.0 };
 /// let n = WtVec3 { x: 0.0, y: 1.0, z: 0.0 };
 /// let mut t = WtVec3::default();
-/// let ok = unsafe { wt_refract(d, n, 1.0, 1.5, &mut t) };
-/// assert_eq!(ok, whitted::refract(d.into(), n.into(), 1.0, 1.5).is_some());
+/// assert!(unsafe { wt_refract(d, n, 1.0, 1.5, &mut t) });
+/// assert_eq!(t, d); // normal incidence passes straight through
+/// let steep = WtVec3 { x: 0.8, y: -0.6, z: 0.0 };
+/// assert!(!unsafe { wt_refract(steep, n, 1.5, 1.0, &mut t) }); // total internal reflection
+/// assert_eq!(t, d); // left untouched
 /// assert!(!unsafe { wt_refract(d, n, 1.0, 1.5, std::ptr::null_mut()) });
 /// ```
 #[no_mangle]
@@ -74,8 +77,9 @@ pub unsafe extern "C" fn wt_refract(
 /// ```
 /// use whitted::capi::wt_critical_angle;
 /// let mut theta = 0.0_f32;
-/// let ok = unsafe { wt_critical_angle(1.5, 1.0, &mut theta) };
-/// assert_eq!(ok, whitted::critical_angle(1.5, 1.0).is_some());
+/// assert!(unsafe { wt_critical_angle(1.5, 1.0, &mut theta) });
+/// assert!((theta - (1.0_f32 / 1.5).asin()).abs() < 1e-6); // 41.81 degrees
+/// assert!(!unsafe { wt_critical_angle(1.0, 1.5, &mut theta) }); // n1 <= n2
 /// assert!(!unsafe { wt_critical_angle(1.5, 1.0, std::ptr::null_mut()) });
 /// ```
 #[no_mangle]
@@ -99,7 +103,9 @@ pub unsafe extern "C" fn wt_critical_angle(n1: f32, n2: f32, theta: *mut f32) ->
 ///
 /// ```
 /// use whitted::capi::wt_fresnel;
-/// assert_eq!(wt_fresnel(1.0, 1.0, 1.5).to_bits(), whitted::fresnel_dielectric(1.0, 1.0, 1.5).to_bits());
+/// assert!((wt_fresnel(1.0, 1.0, 1.5) - 0.04).abs() < 1e-6); // ((1.5 - 1) / (1.5 + 1))^2
+/// assert_eq!(wt_fresnel(0.5, 1.5, 1.0), 1.0); // past the critical angle
+/// assert!(wt_fresnel(0.5, 1.0, -1.5).is_nan());
 /// ```
 #[no_mangle]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
@@ -120,6 +126,7 @@ pub extern "C" fn wt_fresnel(cos_i: f32, n1: f32, n2: f32) -> f32 {
 /// unsafe { wt_fresnel_sp(0.5, 1.0, 1.5, &mut rs, &mut rp) };
 /// let f = whitted::fresnel_dielectric_sp(0.5, 1.0, 1.5);
 /// assert_eq!((rs.to_bits(), rp.to_bits()), (f.rs.to_bits(), f.rp.to_bits()));
+/// assert!(rs > rp); // s-polarized light reflects more
 /// ```
 #[no_mangle]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
@@ -141,7 +148,8 @@ pub unsafe extern "C" fn wt_fresnel_sp(cos_i: f32, n1: f32, n2: f32, rs: *mut f3
 /// ```
 /// use whitted::capi::wt_fresnel_dielectric_sp;
 /// let f = wt_fresnel_dielectric_sp(1.0, 1.0, 1.5);
-/// assert_eq!(f.cos_t.to_bits(), whitted::fresnel_dielectric_sp(1.0, 1.0, 1.5).cos_t.to_bits());
+/// assert!((f.rs - 0.04).abs() < 1e-6 && (f.rp - 0.04).abs() < 1e-6 && f.cos_t == 1.0);
+/// assert_eq!(wt_fresnel_dielectric_sp(0.5, 1.5, 1.0).cos_t, 0.0); // total internal reflection
 /// ```
 #[no_mangle]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
@@ -154,7 +162,8 @@ pub extern "C" fn wt_fresnel_dielectric_sp(cos_i: f32, n1: f32, n2: f32) -> WtFr
 ///
 /// ```
 /// use whitted::capi::wt_schlick;
-/// assert_eq!(wt_schlick(0.3, 1.5, 1.0).to_bits(), whitted::schlick(0.3, 1.5, 1.0).to_bits());
+/// assert!((wt_schlick(1.0, 1.0, 1.5) - 0.04).abs() < 1e-6); // R0 at normal incidence
+/// assert_eq!(wt_schlick(0.5, 1.5, 1.0), 1.0); // past the critical angle
 /// ```
 #[no_mangle]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
@@ -170,8 +179,9 @@ pub extern "C" fn wt_schlick(cos_i: f32, n1: f32, n2: f32) -> f32 {
 /// let eta = WtVec3 { x: 0.2, y: 0.9, z: 1.1 };
 /// let k = WtVec3 { x: 3.9, y: 2.4, z: 2.3 };
 /// let r = wt_fresnel_conductor(1.0, eta, k);
-/// let rust = whitted::fresnel_conductor(1.0, eta.into(), k.into());
-/// assert_eq!(r.x.to_bits(), rust.x.to_bits());
+/// // Normal incidence: ((η - 1)² + κ²) / ((η + 1)² + κ²) per channel.
+/// let want = (0.8_f32 * 0.8 + 3.9 * 3.9) / (1.2 * 1.2 + 3.9 * 3.9);
+/// assert!((r.x - want).abs() < 1e-5);
 /// ```
 #[no_mangle]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
@@ -186,7 +196,8 @@ pub extern "C" fn wt_fresnel_conductor(cos_i: f32, eta: WtVec3, k: WtVec3) -> Wt
 /// use whitted::capi::{wt_beer, WtVec3};
 /// let sigma = WtVec3 { x: 0.0, y: 0.5, z: 1.0 };
 /// let t = wt_beer(sigma, 2.0);
-/// assert_eq!(t.z.to_bits(), whitted::beer(sigma.into(), 2.0).z.to_bits());
+/// assert_eq!(t.x, 1.0);
+/// assert!((t.z - (-2.0_f32).exp()).abs() < 1e-6);
 /// ```
 #[no_mangle]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
