@@ -1,4 +1,4 @@
-use super::ray::{in_interval, max_abs, normalize_scaled, pow2_inv_scale};
+use super::ray::{in_interval, max_abs, normalize_scaled, pow2_inv_scale, sqrt64};
 use crate::{Hit, Ray};
 use glam::Vec3;
 
@@ -65,7 +65,7 @@ fn triangle_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
     let (ux, uy, uz) = d(b, a);
     let (vx, vy, vz) = d(c, a);
     let (nx, ny, nz) = (uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx);
-    let len = libm::sqrt(nx * nx + ny * ny + nz * nz);
+    let len = sqrt64(nx * nx + ny * ny + nz * nz);
     if !(len > 0.0) || !len.is_finite() {
         return None;
     }
@@ -150,9 +150,14 @@ impl WatertightRay {
     /// Precompute the ray's axis permutation and shear (Woop et al. 2013, section 3).
     ///
     /// ```
-    /// use whitted::{Ray, Vec3, WatertightRay};
-    /// let pre = WatertightRay::new(&Ray::new(Vec3::ZERO, Vec3::new(0.0, -0.0, -3.0)));
-    /// # let _ = pre;
+    /// use whitted::{ray_triangle_pre, Ray, Vec3, WatertightRay};
+    /// // Axis-aligned with a -0.0 component; one precomputation serves every triangle.
+    /// let ray = Ray::new(Vec3::new(0.25, 0.25, 1.0), Vec3::new(0.0, -0.0, -3.0));
+    /// let pre = WatertightRay::new(&ray);
+    /// let tris = [(Vec3::ZERO, Vec3::X, Vec3::Y), (Vec3::X, Vec3::ONE, Vec3::Y)];
+    /// let hits: Vec<_> = tris.iter().filter_map(|&(a, b, c)| ray_triangle_pre(&pre, &ray, a, b, c)).collect();
+    /// assert_eq!(hits.len(), 1);
+    /// assert_eq!(hits[0].t, 1.0 / 3.0);
     /// ```
     #[inline]
     pub fn new(ray: &Ray) -> Self {
@@ -211,6 +216,12 @@ impl WatertightRay {
 /// (no back-face culling). There is no determinant epsilon: only `det = U + V + W == 0` (the
 /// ray in the triangle's plane, or a degenerate triangle) is rejected, so a triangle `1e-8`
 /// across is hit; an exactly degenerate (zero-area) triangle gives `None`.
+///
+/// Precision: the vertices are taken relative to the ray origin in f32, so positions are
+/// resolved to about `eps * |v - o|`. A triangle smaller than that (`1e-8` across seen from
+/// `1` away) collapses and may be missed, but consistently with its neighbours, so no gap
+/// opens in a mesh; a ray that merely grazes a silhouette edge or vertex may pass on either
+/// side of it, as the exact ray may.
 ///
 /// Returns `t` in `(t_min, t_max)` (units of `dir`), `u`, `v` the barycentrics of `b` and `c`,
 /// the point `(1-u-v) a + u b + v c` and the normal `normalize((b-a) x (c-a))` (not flipped).
@@ -322,8 +333,11 @@ pub fn ray_triangle(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
 /// normal `normalize((b-a) x (c-a))`).
 ///
 /// Not watertight: `u`, `v` are rounded independently in each triangle, so a ray through a
-/// shared edge or vertex can be rejected by all its triangles (`tests/watertight.rs` measures
-/// how often). `det` overflows for coordinates near `1e13` and beyond (then `None`).
+/// shared edge or vertex can be rejected by all its triangles: `tests/watertight.rs` measures
+/// about 7% of rays aimed at edge and vertex points of closed meshes slipping through (10% of
+/// rays aimed from random origins, 1-2% of axis-aligned rays through the point exactly).
+/// `det` is a product of three lengths, so it overflows for coordinates near `1e13` and
+/// underflows near `1e-13` (then `None`); the watertight test rescales instead.
 ///
 /// ```
 /// use whitted::{ray_triangle_fast, Ray, Vec3};
