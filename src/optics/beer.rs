@@ -44,8 +44,7 @@ pub fn beer(sigma: Vec3, distance: f32) -> Vec3 {
 #[inline]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub fn beer_scalar(sigma: f32, distance: f32) -> f32 {
-    // `!(x >= 0.0)` is true for NaN and negatives.
-    if !(sigma >= 0.0) || !(distance >= 0.0) {
+    if sigma.is_nan() || distance.is_nan() || sigma < 0.0 || distance < 0.0 {
         return f32::NAN;
     }
     if sigma == 0.0 || distance == 0.0 {
