@@ -134,7 +134,7 @@ pub fn ray_sphere(ray: &Ray, center: Vec3, radius: f32) -> Option<Hit> {
     // Foot of the perpendicular from the centre to the ray's line (RTG 7, eq. 7.8).
     let l = f + d * (b / a);
     let disc = a * (r * r - l.dot(l));
-    if !(disc >= 0.0) {
+    if disc.is_nan() || disc < 0.0 {
         return None;
     }
     let c = f.dot(f) - r * r;
@@ -196,7 +196,7 @@ pub fn ray_sphere_naive(ray: &Ray, center: Vec3, radius: f32) -> Option<Hit> {
     let b = 2.0 * f.dot(d);
     let c = f.dot(f) - radius * radius;
     let disc = b * b - 4.0 * a * c;
-    if !(disc >= 0.0) {
+    if disc.is_nan() || disc < 0.0 {
         return None;
     }
     let sq = sqrtf(disc);

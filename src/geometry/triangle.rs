@@ -66,7 +66,7 @@ fn triangle_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
     let (vx, vy, vz) = d(c, a);
     let (nx, ny, nz) = (uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx);
     let len = sqrt64(nx * nx + ny * ny + nz * nz);
-    if !(len > 0.0) || !len.is_finite() {
+    if len.is_nan() || len <= 0.0 || !len.is_finite() {
         return None;
     }
     normalize_scaled(Vec3::new(
@@ -81,12 +81,8 @@ fn triangle_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
 fn triangle_hit(
     ray: &Ray,
     t: f32,
-    u: f32,
-    v: f32,
-    w: f32,
-    a: Vec3,
-    b: Vec3,
-    c: Vec3,
+    (u, v, w): (f32, f32, f32),
+    [a, b, c]: [Vec3; 3],
 ) -> Option<Hit> {
     if !in_interval(ray, t) {
         return None;
@@ -263,7 +259,7 @@ pub fn ray_triangle_pre(pre: &WatertightRay, ray: &Ray, a: Vec3, b: Vec3, c: Vec
         if det.is_normal() && (tt.is_normal() || tt == 0.0) {
             let rcp = 1.0 / det;
             let t = tt * rcp * pre.t_scale;
-            return triangle_hit(ray, t, ev * rcp, ew * rcp, eu * rcp, a, b, c);
+            return triangle_hit(ray, t, (ev * rcp, ew * rcp, eu * rcp), [a, b, c]);
         }
     }
     // Double-precision fallback (Woop et al., section 3.2): f32 x f32 products are exact in
@@ -286,16 +282,8 @@ pub fn ray_triangle_pre(pre: &WatertightRay, ray: &Ray, a: Vec3, b: Vec3, c: Vec
     let tt = eu * az + ev * bz + ew * cz;
     let rcp = 1.0 / det;
     let t = (tt * rcp) as f32 * pre.t_scale;
-    triangle_hit(
-        ray,
-        t,
-        (ev * rcp) as f32,
-        (ew * rcp) as f32,
-        (eu * rcp) as f32,
-        a,
-        b,
-        c,
-    )
+    let (u, v, w) = ((ev * rcp) as f32, (ew * rcp) as f32, (eu * rcp) as f32);
+    triangle_hit(ray, t, (u, v, w), [a, b, c])
 }
 
 /// Watertight ray/triangle intersection of Woop, Benthin and Wald, "Watertight Ray/Triangle
@@ -361,7 +349,7 @@ pub fn ray_triangle_fast(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
     let inv = 1.0 / det;
     let s = ray.origin - a;
     let u = s.dot(p) * inv;
-    if !(u >= 0.0 && u <= 1.0) {
+    if !(0.0..=1.0).contains(&u) {
         return None;
     }
     let q = s.cross(e1);
@@ -370,7 +358,7 @@ pub fn ray_triangle_fast(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
         return None;
     }
     let t = e2.dot(q) * inv;
-    triangle_hit(ray, t, u, v, 1.0 - u - v, a, b, c)
+    triangle_hit(ray, t, (u, v, 1.0 - u - v), [a, b, c])
 }
 
 #[cfg(test)]
