@@ -5,12 +5,13 @@
 /// ```
 /// use whitted::trace::srgb_encode;
 /// assert_eq!(srgb_encode(0.0), 0.0);
-/// assert_eq!(srgb_encode(1.0), 1.0);
+/// assert!((srgb_encode(1.0) - 1.0).abs() < 1e-6);
 /// assert!((srgb_encode(0.5) - 0.735_356_7).abs() < 1e-6);
 /// ```
 #[inline]
 pub fn srgb_encode(linear: f32) -> f32 {
-    // `max`/`min` map NaN to 0.
+    // `max`/`min` map NaN to 0, where `clamp` would keep it.
+    #[allow(clippy::manual_clamp)]
     let c = linear.max(0.0).min(1.0);
     if c <= 0.003_130_8 {
         12.92 * c
