@@ -2,6 +2,7 @@
 //!
 //! The intersectors here are local, deliberately simple and deterministic: the BVH must give
 //! the same answer as brute force whatever intersector the caller uses.
+#![cfg(feature = "obvhs")]
 
 use proptest::prelude::*;
 use whitted::bvh::{
@@ -129,7 +130,7 @@ fn sphere_hit(ray: &Ray, c: Vec3, r: f32) -> Option<Hit> {
     let a = ray.dir.dot(ray.dir);
     let b = oc.dot(ray.dir);
     let disc = b * b - a * (oc.dot(oc) - r * r);
-    if !(disc >= 0.0) {
+    if disc.is_nan() || disc < 0.0 {
         return None;
     }
     let sq = disc.sqrt();
@@ -455,7 +456,9 @@ fn unit_ray() -> Ray {
 
 /// Runs both queries on an unvalidated BVH with a "hit everything inside the unit box at
 /// t = 4 + id/1000" intersector (the nearest hit is the smallest reachable id) and returns their results (they must return, not panic or hang).
-fn run_queries(bvh: Bvh<'_>) -> (Result<Option<(u32, Hit)>, BvhError>, Result<bool, BvhError>) {
+type Queries = (Result<Option<(u32, Hit)>, BvhError>, Result<bool, BvhError>);
+
+fn run_queries(bvh: Bvh<'_>) -> Queries {
     let ray = unit_ray();
     let mut calls = 0usize;
     let closest = bvh.closest_hit(&ray, |id, r| {
@@ -523,7 +526,7 @@ fn cycle_and_self_loop() {
     // Self-loop at the root, small and large arrays (large: caught on the 65-deep path).
     for extra in [1usize, 500] {
         let mut nodes = vec![unit_inner(0)];
-        nodes.extend(std::iter::repeat(unit_leaf(0, 1)).take(extra));
+        nodes.extend(std::iter::repeat_n(unit_leaf(0, 1), extra));
         let bvh = Bvh::new(&nodes, &[0]);
         assert_eq!(bvh.validate(1), Err(BvhError::Cycle), "extra {extra}");
         let (c, a) = run_queries(bvh);

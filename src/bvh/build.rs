@@ -136,7 +136,7 @@ fn next_down(x: f32) -> f32 {
 /// one ulp (the sum itself is rounded to nearest). `None` for a non-finite box or
 /// `radius <= 0` (ray_sphere never hits those).
 fn sphere_aabb(center: Vec3, radius: f32) -> Option<Aabb> {
-    if !(radius > 0.0) {
+    if radius.is_nan() || radius <= 0.0 {
         return None;
     }
     let r = Vec3::splat(radius);

@@ -141,3 +141,39 @@ impl Bvh<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bvh::{inv_dir, ray_aabb};
+    use core::hint::black_box;
+    use glam::Vec3;
+
+    /// Calls the no-panic-annotated kernel functions on opaque input, so the
+    /// `--cfg whitted_no_panic` build has to prove them.
+    #[test]
+    fn kernel_functions_run_on_opaque_input() {
+        let nodes = black_box([
+            BvhNode::inner(Vec3::ZERO, Vec3::ONE, 1),
+            BvhNode::leaf(Vec3::ZERO, Vec3::ONE, 0, 1),
+            BvhNode::leaf(Vec3::ZERO, Vec3::ONE, 1, 1),
+        ]);
+        let idx = black_box([0u32, 1]);
+        let bvh = Bvh::new(&nodes, &idx);
+        assert_eq!(bvh.validate(black_box(2)), Ok(()));
+        assert_eq!(
+            bvh.validate(black_box(1)),
+            Err(BvhError::PrimitiveOutOfRange)
+        );
+        let inv = inv_dir(black_box(Vec3::new(0.0, 0.0, -1.0)));
+        let t = ray_aabb(
+            black_box(Vec3::new(0.5, 0.5, 3.0)),
+            inv,
+            0.0,
+            f32::INFINITY,
+            Vec3::ZERO,
+            Vec3::ONE,
+        );
+        assert_eq!(t, Some(2.0));
+    }
+}
