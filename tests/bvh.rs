@@ -41,6 +41,8 @@ impl Rng {
 struct Scene {
     tris: Vec<[Vec3; 3]>,
     spheres: Vec<(Vec3, f32)>,
+    /// Intersect with the crate's `ray_triangle` / `ray_sphere` instead of the local ones.
+    crate_intersectors: bool,
 }
 
 impl Scene {
@@ -55,7 +57,11 @@ impl Scene {
         let spheres = (0..n_spheres)
             .map(|_| (rng.v(-extent, extent), rng.f(0.005, 0.05) * extent))
             .collect();
-        Self { tris, spheres }
+        Self {
+            tris,
+            spheres,
+            crate_intersectors: false,
+        }
     }
 
     fn count(&self) -> usize {
@@ -66,10 +72,18 @@ impl Scene {
     fn intersect(&self, id: u32, ray: &Ray) -> Option<Hit> {
         let id = id as usize;
         if let Some(&[a, b, c]) = self.tris.get(id) {
-            return tri_hit(ray, a, b, c);
+            return if self.crate_intersectors {
+                whitted::ray_triangle(ray, a, b, c)
+            } else {
+                tri_hit(ray, a, b, c)
+            };
         }
         let &(c, r) = self.spheres.get(id.checked_sub(self.tris.len())?)?;
-        sphere_hit(ray, c, r)
+        if self.crate_intersectors {
+            whitted::ray_sphere(ray, c, r)
+        } else {
+            sphere_hit(ray, c, r)
+        }
     }
 
     /// Nearest hit over every primitive (first id wins ties).
@@ -296,6 +310,7 @@ fn axis_aligned_rays_on_box_faces() {
     let scene = Scene {
         tris,
         spheres: vec![],
+        crate_intersectors: false,
     };
     let owned = build(&scene, BuildQuality::Medium);
     let bvh = owned.as_bvh();
@@ -332,6 +347,7 @@ fn flat_leaf_box_hit_is_not_culled() {
             Vec3::new(0.0, 1.0, -3.0),
         ]],
         spheres: vec![(Vec3::new(5.0, 5.0, 5.0), 0.5)],
+        crate_intersectors: false,
     };
     let owned = build(&scene, BuildQuality::Fast);
     let bvh = owned.as_bvh();
@@ -411,6 +427,7 @@ fn obvhs_degenerate_inputs_build_valid_bvhs() {
     let copies = Scene {
         tris: vec![[Vec3::ZERO, Vec3::X, Vec3::Y]; 1000],
         spheres: vec![],
+        crate_intersectors: false,
     };
     let owned = build(&copies, BuildQuality::Medium);
     assert_eq!(owned.as_bvh().validate(1000), Ok(()));
@@ -825,6 +842,7 @@ fn heightfield(rng: &mut Rng, n: usize, scale: f32) -> Scene {
     Scene {
         tris,
         spheres: vec![],
+        crate_intersectors: false,
     }
 }
 
@@ -850,5 +868,34 @@ fn rays_through_shared_vertices_and_edges() {
             hits += scene.brute_closest(&ray).is_some() as usize;
         }
         assert!(hits > 6000, "{hits}");
+    }
+}
+
+#[test]
+fn crate_intersectors_agree_with_brute_force() {
+    // The same checks with whitted's own watertight ray_triangle and stable ray_sphere:
+    // random soups with spheres, and rays through a mesh's shared vertices and edges.
+    let mut rng = Rng(9);
+    let mut scene = Scene::random(&mut rng, 1000, 200, 10.0);
+    scene.crate_intersectors = true;
+    let owned = build(&scene, BuildQuality::Medium);
+    let mut hits = 0;
+    for _ in 0..2000 {
+        let ray = random_ray(&mut rng, 10.0);
+        assert_closest_agrees(&scene, owned.as_bvh(), &ray);
+        hits += scene.brute_closest(&ray).is_some() as usize;
+    }
+    assert!(hits > 400, "{hits}");
+    for scale in [1e-2, 1e3] {
+        let mut mesh = heightfield(&mut rng, 16, scale);
+        mesh.crate_intersectors = true;
+        let owned = build(&mesh, BuildQuality::Fast);
+        for _ in 0..3000 {
+            let [a, b, _] = mesh.tris[rng.below(mesh.tris.len())];
+            let target = if rng.below(2) == 0 { a } else { (a + b) * 0.5 };
+            let far = [2.0, 40.0, 2000.0][rng.below(3)] * scale;
+            let o = target + rng.v(-far, far) + Vec3::Y * far;
+            assert_closest_agrees(&mesh, owned.as_bvh(), &Ray::new(o, target - o));
+        }
     }
 }
