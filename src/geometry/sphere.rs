@@ -172,9 +172,12 @@ fn nearest_root_scaled(ray: &Ray, tau0: f32, tau1: f32, k: f64) -> Option<(f32, 
 /// outward normal, `u = v = 0`).
 ///
 /// Fails where `ray_sphere` does not: `b^2 - 4ac` cancels catastrophically when the sphere is
-/// far away compared to its radius (relative error about `eps * (|o - c| / r)^2`), so from
-/// `1e3..1e4` radii away rays miss or hit the wrong place; `f.f` overflows for coordinates
-/// near `1e20` and `r^2` underflows near `1e-20` (then `None`).
+/// far away compared to its radius (relative error about `eps * (|o - c| / r)^2`): in
+/// `tests/geometry.rs`, of 2000 rays aimed at the sphere, at `1e3` radii 97% land more than
+/// 16 eps·|o - c| off, and from `1e4` to `1e6` radii about 30% miss outright. `b^2` and `4ac`
+/// are fourth powers of length, so they overflow once `|o - c| |d|` passes about `1e19`
+/// (scenes at `1e10` with directions of the same size) and underflow for scenes at `1e-20`
+/// and below: then `None` or a wrong hit.
 ///
 /// ```
 /// use whitted::{ray_sphere_naive, Ray, Vec3};
