@@ -282,6 +282,30 @@ fn self_occlusion() {
             );
         }
     }
+    println!(
+        "\nOn `scenes::whitted_1980` (48×36, its own options; the timing is `bench_trace` \
+         below): rays per camera ray and the mean / max pixel difference from the Robust \
+         image.\n"
+    );
+    println!(
+        "| mode | rays per camera ray | mean diff vs Robust | max diff |\n|---|---:|---:|---:|"
+    );
+    let demo = whitted::scenes::whitted_1980(48, 36);
+    let image = |mode: SelfOcclusion| {
+        let opts = TraceOptions {
+            self_occlusion: mode,
+            epsilon: 1e-4,
+            ..demo.options
+        };
+        let (px, rays, _) = render_at(&demo.scene, &demo.camera, &opts, 1, (48, 36));
+        (px, rays)
+    };
+    let (robust, _) = image(SelfOcclusion::Robust);
+    for (mode, name) in MODES {
+        let (px, rays) = image(mode);
+        let (mean, max) = diff(&px, &robust);
+        println!("| {name} | {rays:.2} | {mean:.2e} | {max:.3} |");
+    }
     println!();
 }
 
@@ -353,7 +377,7 @@ fn hall_of_mirrors() -> (OwnedScene, Vec3, Vec3) {
 fn bubbles() -> (OwnedScene, Vec3, Vec3) {
     let mut s = OwnedScene::default();
     let water = s.add_material(Material::glass(1.33));
-    let mut rng = Rng(0xB0BB_1E5);
+    let mut rng = Rng(0x0B0B_B1E5);
     for _ in 0..40 {
         let c = Vec3::new(
             rng.range(-2.0, 2.0) as f32,
@@ -388,6 +412,17 @@ fn render(
     opts: &TraceOptions,
     reps: usize,
 ) -> (Vec<Vec3>, f64, Duration) {
+    render_at(scene, cam, opts, reps, (TW, TH))
+}
+
+/// [`render`] at `(w, h)` pixels.
+fn render_at(
+    scene: &OwnedScene,
+    cam: &Camera,
+    opts: &TraceOptions,
+    reps: usize,
+    (w, h): (u32, u32),
+) -> (Vec<Vec3>, f64, Duration) {
     let sc = scene.scene();
     let ps = sc.prepare().expect("valid scene");
     let mut best = Duration::MAX;
@@ -397,16 +432,16 @@ fn render(
         let t0 = Instant::now();
         let mut stats = TraceStats::default();
         px.clear();
-        for y in 0..TH {
-            for x in 0..TW {
-                let ray = cam.pixel_ray(x, y, TW, TH);
+        for y in 0..h {
+            for x in 0..w {
+                let ray = cam.pixel_ray(x, y, w, h);
                 px.push(trace(&ps, &ray, opts, &mut stats).expect("trace"));
             }
         }
         best = best.min(t0.elapsed());
         rays = stats.total_rays();
     }
-    (px, rays as f64 / (TW * TH) as f64, best)
+    (px, rays as f64 / (w * h) as f64, best)
 }
 
 /// Mean and max over pixels of the largest channel difference.
@@ -630,11 +665,12 @@ mod bench_fresnel {
 mod bench_trace {
     use super::*;
 
-    /// Camera rays of Whitted's scene at 80×60; each iteration traces the next one (its whole
-    /// ray tree: shadow, reflection and transmission rays included).
+    /// Whitted's scene at 48×36: each iteration traces every camera ray (its whole ray tree:
+    /// shadow, reflection and transmission rays included); the throughput is camera rays/s.
     #[divan::bench(args = ["Epsilon", "NormalOffset", "Robust"])]
     fn whitted_1980(b: divan::Bencher, mode: &str) {
-        let demo = whitted::scenes::whitted_1980(80, 60);
+        let (w, h) = (48, 36);
+        let demo = whitted::scenes::whitted_1980(w, h);
         let sc = demo.scene.scene();
         let ps = sc.prepare().expect("valid scene");
         let opts = TraceOptions {
@@ -646,15 +682,16 @@ mod bench_trace {
             epsilon: 1e-4,
             ..demo.options
         };
-        let rays: Vec<Ray> = (0..60)
-            .flat_map(|y| (0..80).map(move |x| (x, y)))
-            .map(|(x, y)| demo.camera.pixel_ray(x, y, 80, 60))
+        let rays: Vec<Ray> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| demo.camera.pixel_ray(x, y, w, h))
             .collect();
-        let mut i = 0;
         let mut stats = TraceStats::default();
-        b.bench_local(|| {
-            i = (i + 1) % rays.len();
-            black_box(trace(&ps, black_box(&rays[i]), &opts, &mut stats))
-        });
+        b.counter(divan::counter::ItemsCount::new(rays.len()))
+            .bench_local(|| {
+                for ray in &rays {
+                    let _ = black_box(trace(&ps, black_box(ray), &opts, &mut stats));
+                }
+            });
     }
 }
