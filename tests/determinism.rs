@@ -14,7 +14,7 @@ use fnv::FnvHasher;
 use whitted::*;
 
 /// The digest of [`digest`] over the fixed input set.
-const GOLDEN: u64 = 0;
+const GOLDEN: u64 = 0xf460_9367_e2db_e7b5;
 
 struct Digest(FnvHasher, u64);
 
