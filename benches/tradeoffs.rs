@@ -478,8 +478,17 @@ fn termination() {
             ..TraceOptions::default()
         };
         let (reference, ref_rays, ref_time) = render(&scene, &cam, &base, 1);
+        // The reference's own termination error: its branches cut at MAX_DEPTH, shown as the
+        // difference between terminating them with the background and with black.
+        let ref_black = TraceOptions {
+            termination: Termination::Black,
+            ..base
+        };
+        let (unc_mean, unc_max) = diff(&render(&scene, &cam, &ref_black, 1).0, &reference);
         println!(
-            "### {name}\n\nreference: {ref_rays:.1} rays/px, {:.1} ms/image\n",
+            "### {name}\n\nreference: {ref_rays:.1} rays/px, {:.1} ms/image; its own \
+             termination error (reference with Termination::Black instead): mean {unc_mean:.1e}, \
+             max {unc_max:.1e}\n",
             ref_time.as_secs_f64() * 1e3
         );
         println!(
