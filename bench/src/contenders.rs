@@ -1,0 +1,174 @@
+//! The traversals under test, each behind the same two queries.
+
+use glam::Vec3A;
+use obvhs::bvh2::Bvh2;
+use obvhs::cwbvh::CwBvh;
+use obvhs::ray::RayHit;
+use whitted::bvh::Bvh;
+use whitted::trace::Triangle;
+use whitted::{ray_triangle, Ray};
+
+/// The nearest hit of one ray: the original triangle id (`MISS` for none) and `t`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Nearest {
+    pub prim: u32,
+    pub t: f32,
+}
+
+impl Nearest {
+    /// No hit.
+    pub const MISS: Self = Self {
+        prim: u32::MAX,
+        t: f32::INFINITY,
+    };
+}
+
+/// One traversal: nearest hits for a batch of rays, and occlusion for a batch of segments.
+pub trait Contender: Sync {
+    /// The JSON name (`whitted`, `obvhs-bvh2`, `obvhs-cwbvh`, `embree3`).
+    fn name(&self) -> &'static str;
+    /// `out[i]` = nearest hit of `rays[i]` on `(t_min, t_max)`. `coherent` says the batch is
+    /// camera rays (Embree takes it as a hint).
+    fn closest(&self, rays: &[Ray], out: &mut [Nearest], coherent: bool);
+    /// `out[i]` = anything on the segment of `rays[i]`.
+    fn occluded(&self, rays: &[Ray], out: &mut [bool]);
+    /// Run once on every thread that will call the queries (Embree: FTZ/DAZ, as its
+    /// documentation asks).
+    fn thread_setup(&self) {}
+}
+
+/// whitted's kernel over obvhs's `Bvh2` nodes (zero-copy `Bvh` view), watertight triangles.
+pub struct Whitted<'a> {
+    pub bvh: Bvh<'a>,
+    pub tris: &'a [Triangle],
+}
+
+impl Contender for Whitted<'_> {
+    fn name(&self) -> &'static str {
+        "whitted"
+    }
+
+    fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {
+        for (ray, o) in rays.iter().zip(out) {
+            let hit = self.bvh.closest_hit(ray, |id, r| {
+                let t = self.tris.get(id as usize)?;
+                ray_triangle(r, t.a, t.b, t.c)
+            });
+            *o = match hit {
+                Ok(Some((prim, h))) => Nearest { prim, t: h.t },
+                _ => Nearest::MISS,
+            };
+        }
+    }
+
+    fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
+        for (ray, o) in rays.iter().zip(out) {
+            *o = self
+                .bvh
+                .any_hit(ray, |id| {
+                    self.tris
+                        .get(id as usize)
+                        .is_some_and(|t| ray_triangle(ray, t.a, t.b, t.c).is_some())
+                })
+                .unwrap_or(false);
+        }
+    }
+}
+
+/// The triangles in a BVH's leaf order, as obvhs's examples lay them out (no indirection).
+pub fn obvhs_triangles(
+    tris: &[Triangle],
+    primitive_indices: &[u32],
+) -> Vec<obvhs::triangle::Triangle> {
+    primitive_indices
+        .iter()
+        .map(|&i| {
+            let t = tris[i as usize];
+            obvhs::triangle::Triangle {
+                v0: t.a.into(),
+                v1: t.b.into(),
+                v2: t.c.into(),
+            }
+        })
+        .collect()
+}
+
+fn obvhs_ray(r: &Ray) -> obvhs::ray::Ray {
+    obvhs::ray::Ray::new(Vec3A::from(r.origin), Vec3A::from(r.dir), r.t_min, r.t_max)
+}
+
+/// obvhs's own `Bvh2::ray_traverse` / `ray_traverse_miss` with its `Triangle::intersect`
+/// (Möller–Trumbore), triangles in leaf order.
+pub struct ObvhsBvh2<'a> {
+    pub bvh: &'a Bvh2,
+    pub tris: Vec<obvhs::triangle::Triangle>,
+}
+
+impl Contender for ObvhsBvh2<'_> {
+    fn name(&self) -> &'static str {
+        "obvhs-bvh2"
+    }
+
+    fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {
+        for (ray, o) in rays.iter().zip(out) {
+            let mut hit = RayHit::none();
+            *o = if self
+                .bvh
+                .ray_traverse(obvhs_ray(ray), &mut hit, |r, id| self.tris[id].intersect(r))
+            {
+                Nearest {
+                    prim: self.bvh.primitive_indices[hit.primitive_id as usize],
+                    t: hit.t,
+                }
+            } else {
+                Nearest::MISS
+            };
+        }
+    }
+
+    fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
+        for (ray, o) in rays.iter().zip(out) {
+            *o = !self
+                .bvh
+                .ray_traverse_miss(obvhs_ray(ray), |r, id| self.tris[id].intersect(r));
+        }
+    }
+}
+
+/// obvhs's own compressed wide BVH (`CwBvh::ray_traverse` / `ray_traverse_miss`), built with
+/// the same PLOC parameters, triangles in its leaf order.
+pub struct ObvhsCwBvh {
+    pub bvh: CwBvh,
+    pub tris: Vec<obvhs::triangle::Triangle>,
+}
+
+impl Contender for ObvhsCwBvh {
+    fn name(&self) -> &'static str {
+        "obvhs-cwbvh"
+    }
+
+    fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {
+        for (ray, o) in rays.iter().zip(out) {
+            let mut hit = RayHit::none();
+            *o = if self
+                .bvh
+                .ray_traverse(obvhs_ray(ray), &mut hit, |r, id| self.tris[id].intersect(r))
+            {
+                Nearest {
+                    prim: self.bvh.primitive_indices[hit.primitive_id as usize],
+                    t: hit.t,
+                }
+            } else {
+                Nearest::MISS
+            };
+        }
+    }
+
+    fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
+        for (ray, o) in rays.iter().zip(out) {
+            *o = !self
+                .bvh
+                .ray_traverse_miss(obvhs_ray(ray), |r, id| self.tris[id].intersect(r));
+        }
+    }
+}

@@ -1,0 +1,125 @@
+//! Embree 3 (Debian's libembree-dev, through the `embree3` crate) as a contender.
+
+use std::sync::atomic::{AtomicIsize, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use embree3::{
+    BufferUsage, Device, Format, Geometry, GeometryKind, IntersectContext, RayHit, Scene,
+    INVALID_ID,
+};
+use whitted::trace::Triangle;
+use whitted::Ray;
+
+use crate::contenders::{Contender, Nearest};
+
+/// An Embree scene with one triangle mesh (triangle `i` = primID `i`), default build quality
+/// and scene flags (what a user linking Embree gets).
+pub struct Embree {
+    scene: Scene<'static>,
+    _geometry: Geometry<'static>,
+    _device: Device,
+    /// Bytes Embree allocated while committing the scene (BVH and its triangle blocks).
+    pub commit_bytes: usize,
+    /// Wall time of `rtcCommitScene` (Embree builds with TBB on all cores).
+    pub build_time: Duration,
+}
+
+/// Sets FTZ and DAZ on this thread, as Embree's documentation asks of every thread that calls
+/// it (the `embree3` crate does it for the thread that creates the device).
+#[allow(deprecated)]
+fn ftz_daz() {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: reading and writing MXCSR only changes this thread's float rounding flags.
+    unsafe {
+        use core::arch::x86_64::{_mm_getcsr, _mm_setcsr};
+        _mm_setcsr(_mm_getcsr() | 0x8040);
+    }
+}
+
+impl Embree {
+    /// Builds the scene. Call it on a thread of its own: creating a device sets FTZ/DAZ on the
+    /// calling thread, which would change the other contenders' arithmetic there.
+    pub fn new(tris: &[Triangle]) -> Self {
+        let device = Device::new().expect("Embree device (is libembree-dev installed?)");
+        let allocated = Arc::new(AtomicIsize::new(0));
+        let counter = allocated.clone();
+        // Embree reports an allocation before it happens (post = false) and a release after.
+        device.set_memory_monitor_function(move |bytes, _post| {
+            counter.fetch_add(bytes, Ordering::Relaxed);
+            true
+        });
+        let mut mesh = device
+            .create_geometry(GeometryKind::TRIANGLE)
+            .expect("triangle geometry");
+        let n = u32::try_from(tris.len()).expect("too many triangles");
+        mesh.set_new_buffer::<[f32; 3]>(BufferUsage::VERTEX, 0, Format::FLOAT3, 12, 3 * n as usize)
+            .expect("vertex buffer")
+            .iter_mut()
+            .zip(tris.iter().flat_map(|t| [t.a, t.b, t.c]))
+            .for_each(|(slot, v)| *slot = v.to_array());
+        mesh.set_new_buffer::<[u32; 3]>(BufferUsage::INDEX, 0, Format::UINT3, 12, n as usize)
+            .expect("index buffer")
+            .iter_mut()
+            .zip(0..n)
+            .for_each(|(slot, i)| *slot = [3 * i, 3 * i + 1, 3 * i + 2]);
+        let geometry = mesh.commit();
+        let mut scene = device.create_scene().expect("scene");
+        scene.attach_geometry(&geometry);
+        let before = allocated.load(Ordering::Relaxed);
+        let start = Instant::now();
+        scene.commit();
+        let build_time = start.elapsed();
+        let commit_bytes = (allocated.load(Ordering::Relaxed) - before).max(0) as usize;
+        device.unset_memory_monitor_function();
+        Self {
+            scene,
+            _geometry: geometry,
+            _device: device,
+            commit_bytes,
+            build_time,
+        }
+    }
+}
+
+fn embree_ray(r: &Ray) -> embree3::Ray {
+    embree3::Ray::segment(r.origin.to_array(), r.dir.to_array(), r.t_min, r.t_max)
+}
+
+impl Contender for Embree {
+    fn name(&self) -> &'static str {
+        "embree3"
+    }
+
+    fn closest(&self, rays: &[Ray], out: &mut [Nearest], coherent: bool) {
+        let mut ctx = if coherent {
+            IntersectContext::coherent()
+        } else {
+            IntersectContext::incoherent()
+        };
+        for (ray, o) in rays.iter().zip(out) {
+            let mut rh = RayHit::from_ray(embree_ray(ray));
+            self.scene.intersect(&mut ctx, &mut rh);
+            *o = if rh.hit.geomID == INVALID_ID {
+                Nearest::MISS
+            } else {
+                Nearest {
+                    prim: rh.hit.primID,
+                    t: rh.ray.tfar,
+                }
+            };
+        }
+    }
+
+    fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
+        let mut ctx = IntersectContext::incoherent();
+        for (ray, o) in rays.iter().zip(out) {
+            let mut r = embree_ray(ray);
+            *o = self.scene.occluded(&mut ctx, &mut r);
+        }
+    }
+
+    fn thread_setup(&self) {
+        ftz_daz();
+    }
+}

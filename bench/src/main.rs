@@ -1,0 +1,395 @@
+//! Traversal speed of whitted against obvhs's own `Bvh2` and `CwBvh` traversals and Embree 3,
+//! all on the same rays, with the nearest hits cross-checked before anything is timed.
+//!
+//! ```sh
+//! cargo run --release -p whitted-bench --features embree -- \
+//!     --mesh ../shared/meshes/kitchen.obj.zst --threads 2 --json run.json
+//! ```
+//! Without `--mesh` it generates a procedural mesh of about 100k triangles.
+
+mod contenders;
+#[cfg(feature = "embree")]
+mod embree;
+#[path = "../../examples/common/mesh.rs"]
+mod mesh;
+mod rays;
+
+use std::time::{Duration, Instant};
+
+use argh::FromArgs;
+use contenders::{Contender, Nearest, ObvhsBvh2, ObvhsCwBvh, Whitted};
+use rayon::prelude::*;
+use serde::Serialize;
+use whitted::bvh::{build_bvh, BuildQuality};
+use whitted::trace::Triangle;
+use whitted::Ray;
+
+/// Traversal benchmark: whitted vs obvhs (Bvh2, CwBvh) vs Embree 3 on the same rays.
+#[derive(FromArgs)]
+struct Args {
+    /// OBJ mesh (.obj or .obj.zst); repeat for several; none = procedural ~100k triangles
+    #[argh(option)]
+    mesh: Vec<String>,
+    /// threads of the "all threads" runs (default: all available cores)
+    #[argh(option)]
+    threads: Option<usize>,
+    /// image width of the primary rays (default 1280)
+    #[argh(option, default = "1280")]
+    width: u32,
+    /// image height of the primary rays (default 720)
+    #[argh(option, default = "720")]
+    height: u32,
+    /// timed repetitions, the fastest counts (default 3)
+    #[argh(option, default = "3")]
+    reps: u32,
+    /// write the rows as a JSON array to this file
+    #[argh(option)]
+    json: Option<String>,
+    /// exit with status 1 if a contender disagrees with whitted on more than this fraction of
+    /// a ray set (default: never)
+    #[argh(option)]
+    max_mismatch_rate: Option<f64>,
+}
+
+/// One row of `--json`.
+#[derive(Serialize, Clone)]
+struct Row {
+    mesh: String,
+    rays: &'static str,
+    contender: &'static str,
+    threads: usize,
+    mrays_per_s: f64,
+    mismatches: usize,
+    /// Size of the ray set (not written: the JSON keys are fixed).
+    #[serde(skip)]
+    ray_count: usize,
+}
+
+/// What a ray set asks for.
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    Primary,
+    Shadow,
+    Diffuse,
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Primary => "primary",
+            Kind::Shadow => "shadow",
+            Kind::Diffuse => "diffuse",
+        }
+    }
+}
+
+/// The answers of one contender to one ray set.
+#[derive(Clone, PartialEq)]
+enum Answers {
+    Nearest(Vec<Nearest>),
+    Occluded(Vec<bool>),
+}
+
+/// Relative tolerance on `t` under which two different triangle ids still count as the same
+/// nearest hit (a ray through a shared edge or vertex).
+const T_TOLERANCE: f32 = 1e-4;
+
+/// Rays on which `a` and `b` disagree: hit vs miss, or different triangles at different `t`.
+fn mismatches(a: &Answers, b: &Answers) -> usize {
+    match (a, b) {
+        (Answers::Nearest(a), Answers::Nearest(b)) => a
+            .iter()
+            .zip(b)
+            .filter(|(x, y)| {
+                let (hx, hy) = (x.prim != u32::MAX, y.prim != u32::MAX);
+                if hx != hy {
+                    return true;
+                }
+                hx && x.prim != y.prim && (x.t - y.t).abs() > T_TOLERANCE * x.t.abs().max(y.t.abs())
+            })
+            .count(),
+        (Answers::Occluded(a), Answers::Occluded(b)) => {
+            a.iter().zip(b).filter(|(x, y)| x != y).count()
+        }
+        _ => usize::MAX,
+    }
+}
+
+/// Rays per batch handed to one rayon task.
+const CHUNK: usize = 256;
+
+/// Traces `rays` once with `c` on `threads` threads (1: this thread, else `pool`).
+fn run(
+    c: &dyn Contender,
+    kind: Kind,
+    rays: &[Ray],
+    pool: Option<&rayon::ThreadPool>,
+) -> (Duration, Answers) {
+    let start;
+    let answers = match kind {
+        Kind::Shadow => {
+            let mut out = vec![false; rays.len()];
+            start = Instant::now();
+            match pool {
+                None => c.occluded(rays, &mut out),
+                Some(p) => p.install(|| {
+                    rays.par_chunks(CHUNK)
+                        .zip(out.par_chunks_mut(CHUNK))
+                        .for_each(|(r, o)| {
+                            c.thread_setup();
+                            c.occluded(r, o)
+                        })
+                }),
+            }
+            Answers::Occluded(out)
+        }
+        _ => {
+            let mut out = vec![Nearest::MISS; rays.len()];
+            let coherent = kind == Kind::Primary;
+            start = Instant::now();
+            match pool {
+                None => c.closest(rays, &mut out, coherent),
+                Some(p) => p.install(|| {
+                    rays.par_chunks(CHUNK)
+                        .zip(out.par_chunks_mut(CHUNK))
+                        .for_each(|(r, o)| {
+                            c.thread_setup();
+                            c.closest(r, o, coherent)
+                        })
+                }),
+            }
+            Answers::Nearest(out)
+        }
+    };
+    (start.elapsed(), answers)
+}
+
+/// Per contender: best single-thread time, best all-threads time, single-thread answers,
+/// and whether the all-threads answers equal the single-thread ones.
+struct Timing {
+    best_1: Duration,
+    best_n: Duration,
+    answers: Answers,
+    mt_differs: usize,
+}
+
+/// Times every contender on `rays`, repetitions interleaved (a busy machine slows all alike).
+fn time_all(
+    contenders: &[&dyn Contender],
+    kind: Kind,
+    rays: &[Ray],
+    threads: usize,
+    reps: u32,
+) -> Vec<Timing> {
+    let mut timings: Vec<Option<Timing>> = contenders.iter().map(|_| None).collect();
+    for _ in 0..reps.max(1) {
+        for (c, slot) in contenders.iter().zip(&mut timings) {
+            // Single thread: a fresh thread, so one contender's thread setup (Embree's FTZ/DAZ)
+            // never reaches another's arithmetic.
+            let (d1, a1) = std::thread::scope(|s| {
+                s.spawn(|| {
+                    c.thread_setup();
+                    run(*c, kind, rays, None)
+                })
+                .join()
+                .expect("single-thread run")
+            });
+            let (dn, an) = if threads > 1 {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .expect("thread pool");
+                run(*c, kind, rays, Some(&pool))
+            } else {
+                (d1, a1.clone())
+            };
+            match slot {
+                None => {
+                    *slot = Some(Timing {
+                        best_1: d1,
+                        best_n: dn,
+                        mt_differs: mismatches(&a1, &an),
+                        answers: a1,
+                    })
+                }
+                Some(t) => {
+                    t.best_1 = t.best_1.min(d1);
+                    t.best_n = t.best_n.min(dn);
+                }
+            }
+        }
+    }
+    timings.into_iter().flatten().collect()
+}
+
+fn mrays(n: usize, d: Duration) -> f64 {
+    n as f64 / d.as_secs_f64().max(1e-9) / 1e6
+}
+
+/// Benchmarks one mesh, prints its Markdown tables, returns its JSON rows.
+fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec<Row> {
+    let (lo, hi) = mesh::bounds(tris);
+    println!("\n### {name}: {} triangles\n", tris.len());
+
+    let start = Instant::now();
+    let triangles: Vec<[whitted::Vec3; 3]> = tris.iter().map(|t| [t.a, t.b, t.c]).collect();
+    let owned = build_bvh(&triangles, &[], BuildQuality::Medium);
+    let whitted_build = start.elapsed();
+    let bvh = owned.as_bvh();
+    bvh.validate(tris.len())
+        .expect("whitted accepts obvhs's BVH");
+
+    let start = Instant::now();
+    let obvhs_tris: Vec<obvhs::triangle::Triangle> =
+        contenders::obvhs_triangles(tris, &(0..tris.len() as u32).collect::<Vec<_>>());
+    let cwbvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
+        &obvhs_tris,
+        BuildQuality::Medium.params(),
+        &mut Duration::default(),
+    );
+    let cw_build = start.elapsed();
+
+    let whitted = Whitted { bvh, tris };
+    let obvhs2 = ObvhsBvh2 {
+        bvh: &owned.bvh2,
+        tris: contenders::obvhs_triangles(tris, &owned.bvh2.primitive_indices),
+    };
+    let obvhs_cw = ObvhsCwBvh {
+        tris: contenders::obvhs_triangles(tris, &cwbvh.primitive_indices),
+        bvh: cwbvh,
+    };
+    let bvh2_bytes = owned.bvh2.nodes.len() * 48 + owned.bvh2.primitive_indices.len() * 4;
+    let cw_bytes = obvhs_cw.bvh.nodes.len() * core::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>()
+        + obvhs_cw.bvh.primitive_indices.len() * 4;
+    let per_tri = |b: usize| b as f64 / tris.len().max(1) as f64;
+
+    println!("| contender | BVH | build (ms) | BVH bytes / triangle |");
+    println!("|---|---|---:|---:|");
+    println!(
+        "| whitted, obvhs-bvh2 | obvhs Bvh2 (PLOC medium_build, leaves <= 8), one build shared | {:.1} | {:.1} |",
+        whitted_build.as_secs_f64() * 1e3,
+        per_tri(bvh2_bytes)
+    );
+    println!(
+        "| obvhs-cwbvh | obvhs CwBvh (same PLOC parameters, leaves <= 3) | {:.1} | {:.1} |",
+        cw_build.as_secs_f64() * 1e3,
+        per_tri(cw_bytes)
+    );
+
+    #[cfg(feature = "embree")]
+    let embree = std::thread::scope(|s| {
+        s.spawn(|| embree::Embree::new(tris))
+            .join()
+            .expect("Embree build")
+    });
+    #[cfg(feature = "embree")]
+    println!(
+        "| embree3 | Embree default (BVH4/8 + triangle4 blocks, its own copy of the vertices), TBB build on all cores | {:.1} | {:.1} |",
+        embree.build_time.as_secs_f64() * 1e3,
+        per_tri(embree.commit_bytes)
+    );
+
+    let mut contenders: Vec<&dyn Contender> = vec![&whitted, &obvhs2, &obvhs_cw];
+    #[cfg(feature = "embree")]
+    contenders.push(&embree);
+
+    let camera = rays::Camera::framing(name, lo, hi);
+    let primary = camera.primary_rays(args.width, args.height);
+    let light = rays::light_position(lo, hi);
+    let (shadow, diffuse) = rays::secondary_rays(&bvh, tris, &primary, light);
+    println!(
+        "\nRays: {} primary ({}x{}, eye {}, target {}), {} shadow (light {light}), {} diffuse; {threads} threads for \"all threads\".\n",
+        primary.len(), args.width, args.height, camera.eye, camera.target, shadow.len(), diffuse.len()
+    );
+    println!("| rays | contender | Mrays/s 1 thread | Mrays/s {threads} threads | mismatches | whitted / this (1 thread) | whitted / this ({threads} threads) |");
+    println!("|---|---|---:|---:|---:|---:|---:|");
+
+    let mut rows = Vec::new();
+    for (kind, set) in [
+        (Kind::Primary, &primary),
+        (Kind::Shadow, &shadow),
+        (Kind::Diffuse, &diffuse),
+    ] {
+        let timings = time_all(&contenders, kind, set, threads, args.reps);
+        let reference = &timings[0];
+        for (c, t) in contenders.iter().zip(&timings) {
+            let miss = mismatches(&reference.answers, &t.answers);
+            let (m1, mn) = (mrays(set.len(), t.best_1), mrays(set.len(), t.best_n));
+            let (w1, wn) = (
+                mrays(set.len(), reference.best_1),
+                mrays(set.len(), reference.best_n),
+            );
+            println!(
+                "| {} | {} | {m1:.2} | {mn:.2} | {miss}{} | {:.2} | {:.2} |",
+                kind.name(),
+                c.name(),
+                if t.mt_differs > 0 {
+                    format!(" (threads differ on {})", t.mt_differs)
+                } else {
+                    String::new()
+                },
+                w1 / m1,
+                wn / mn
+            );
+            let per_threads: &[(usize, f64)] = if threads == 1 {
+                &[(1, m1)]
+            } else {
+                &[(1, m1), (threads, mn)]
+            };
+            for &(th, v) in per_threads {
+                rows.push(Row {
+                    mesh: name.to_string(),
+                    rays: kind.name(),
+                    contender: c.name(),
+                    threads: th,
+                    mrays_per_s: v,
+                    mismatches: miss + if th == 1 { 0 } else { t.mt_differs },
+                    ray_count: set.len(),
+                });
+            }
+        }
+    }
+    rows
+}
+
+fn main() {
+    let args: Args = argh::from_env();
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let mut rows = Vec::new();
+    if args.mesh.is_empty() {
+        let tris = rays::procedural_mesh();
+        rows.extend(bench_mesh("procedural", &tris, &args, threads));
+    }
+    for path in &args.mesh {
+        let start = Instant::now();
+        let tris = mesh::load_obj(path);
+        eprintln!("{path}: loaded in {:.2} s", start.elapsed().as_secs_f64());
+        let name = std::path::Path::new(path)
+            .file_name()
+            .and_then(|f| f.to_str())
+            .map_or(path.as_str(), |f| f.split('.').next().unwrap_or(f));
+        rows.extend(bench_mesh(name, &tris, &args, threads));
+    }
+    if let Some(file) = &args.json {
+        let text = serde_json::to_string_pretty(&rows).expect("JSON");
+        std::fs::write(file, text).unwrap_or_else(|e| panic!("write {file}: {e}"));
+    }
+    if let Some(rate) = args.max_mismatch_rate {
+        let bad: Vec<&Row> = rows
+            .iter()
+            .filter(|r| r.mismatches as f64 > rate * r.ray_count as f64)
+            .collect();
+        for r in &bad {
+            eprintln!(
+                "{} {} {} ({} threads): {} of {} rays disagree with whitted",
+                r.mesh, r.rays, r.contender, r.threads, r.mismatches, r.ray_count
+            );
+        }
+        if !bad.is_empty() {
+            std::process::exit(1);
+        }
+    }
+}
