@@ -516,7 +516,7 @@ fn termination() {
                 .filter(|(a, b)| (**a - **b).abs().max_element() > 1.0 / 255.0)
                 .count();
             println!(
-                "| {max_depth} | {min_weight:.0e} | {mean:.2e} | {max:.3} | {:.1}% | {rays:.1} | {:.2} |",
+                "| {max_depth} | {min_weight} | {mean:.2e} | {max:.3} | {:.1}% | {rays:.1} | {:.2} |",
                 100.0 * off as f64 / reference.len() as f64,
                 time.as_secs_f64() * 1e3
             );
@@ -526,7 +526,7 @@ fn termination() {
              with Termination::Background and Termination::Black, and the mean difference \
              between the two images.\n"
         );
-        println!("| max_depth | Background: mean err | Black: mean err | mean |Background − Black| | max |");
+        println!("| max_depth | Background: mean err | Black: mean err | mean abs(Background − Black) | max |");
         println!("|---:|---:|---:|---:|---:|");
         for max_depth in [1, 2, 4] {
             let opts = TraceOptions { max_depth, ..base };
@@ -553,7 +553,7 @@ mod bench_triangles {
 
     fn batch() -> Vec<(Ray, [Vec3; 3])> {
         let mut rng = Rng(0x7EAD_0101);
-        // Barycentrics over [-0.3, 1): about half the rays hit.
+        // Barycentrics over [-0.3, 1)²: about 30% of the rays hit.
         (0..BATCH)
             .map(|_| {
                 let (ray, tri, _) = triangle_case(&mut rng, 1.0, -0.3, 1.0);
