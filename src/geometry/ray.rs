@@ -87,22 +87,6 @@ impl Ray {
     }
 }
 
-/// `libm::sqrtf` (correctly rounded, the same bits on every target) behind an `extern "C"`
-/// boundary. A call to a non-inlined function of another crate counts as "may unwind" to the
-/// optimiser, so `no_panic` could not prove any caller panic-free; calls to an `extern "C"` fn
-/// are `nounwind` (an unwind out of one aborts). libm's functions are themselves checked
-/// panic-free by libm's own `no_panic` build, so this states a fact, it hides no panic.
-#[inline]
-pub(crate) extern "C" fn sqrtf(x: f32) -> f32 {
-    libm::sqrtf(x)
-}
-
-/// `libm::sqrt` (f64) behind an `extern "C"` boundary; see [`sqrtf`].
-#[inline]
-pub(crate) extern "C" fn sqrt64(x: f64) -> f64 {
-    libm::sqrt(x)
-}
-
 /// The power of two `2^-e` with `e` the binary exponent of `m >= 0`, so that `m * s` lies in
 /// `[1, 2)` for normal `m` (clamped to a finite normal power of two; `m = 0` gives `2^127`).
 /// Multiplying by it is exact (barring underflow of much smaller components), which lets the
@@ -132,7 +116,7 @@ pub(crate) fn normalize_scaled(v: Vec3) -> Option<Vec3> {
         return None;
     }
     let w = v * pow2_inv_scale(m);
-    let len = sqrtf(w.dot(w));
+    let len = libm::sqrtf(w.dot(w));
     let n = w / len;
     if n.is_finite() {
         Some(n)

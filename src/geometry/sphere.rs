@@ -1,4 +1,4 @@
-use super::ray::{in_interval, max_abs, normalize_scaled, pow2_inv_scale, sqrtf};
+use super::ray::{in_interval, max_abs, normalize_scaled, pow2_inv_scale};
 use crate::{Hit, Ray};
 use glam::Vec3;
 
@@ -139,7 +139,7 @@ pub fn ray_sphere(ray: &Ray, center: Vec3, radius: f32) -> Option<Hit> {
     }
     let c = f.dot(f) - r * r;
     // Citardauq: never subtract nearly equal numbers (RTG 7, eq. 7.9).
-    let sq = sqrtf(disc);
+    let sq = libm::sqrtf(disc);
     let q = if b < 0.0 { b - sq } else { b + sq };
     let (tau, t) = nearest_root_scaled(ray, c / q, q / a, sd as f64 / s as f64)?;
     sphere_hit(t, center, radius, f + d * tau)
@@ -202,7 +202,7 @@ pub fn ray_sphere_naive(ray: &Ray, center: Vec3, radius: f32) -> Option<Hit> {
     if disc.is_nan() || disc < 0.0 {
         return None;
     }
-    let sq = sqrtf(disc);
+    let sq = libm::sqrtf(disc);
     let t = nearest_root(ray, (-b - sq) / (2.0 * a), (-b + sq) / (2.0 * a))?;
     sphere_hit(t, center, radius, f + d * t)
 }

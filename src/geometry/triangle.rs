@@ -1,4 +1,4 @@
-use super::ray::{in_interval, max_abs, normalize_scaled, pow2_inv_scale, sqrt64};
+use super::ray::{in_interval, max_abs, normalize_scaled, pow2_inv_scale};
 use crate::{Hit, Ray};
 use glam::Vec3;
 
@@ -65,7 +65,7 @@ fn triangle_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
     let (ux, uy, uz) = d(b, a);
     let (vx, vy, vz) = d(c, a);
     let (nx, ny, nz) = (uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx);
-    let len = sqrt64(nx * nx + ny * ny + nz * nz);
+    let len = libm::sqrt(nx * nx + ny * ny + nz * nz);
     if len.is_nan() || len <= 0.0 || !len.is_finite() {
         return None;
     }
