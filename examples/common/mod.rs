@@ -2,6 +2,7 @@
 //! of the ray statistics.
 #![allow(dead_code)]
 
+pub mod gallery;
 pub mod mesh;
 
 use std::time::Instant;
