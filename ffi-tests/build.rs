@@ -15,4 +15,25 @@ fn main() {
         .extra_warnings(true)
         .warnings_into_errors(true)
         .compile("wt_ffi_calls");
+    // The trace: its failure contract from C, and Whitted's scene exactly as examples/c builds it.
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/c");
+    for f in [
+        "c/wt_trace_calls.c",
+        "../examples/c/whitted_scene.c",
+        "../examples/c/whitted_scene.h",
+    ] {
+        println!("cargo:rerun-if-changed={f}");
+    }
+    cc::Build::new()
+        .file("c/wt_trace_calls.c")
+        .file("../examples/c/whitted_scene.c")
+        .include(include)
+        .include(example)
+        .std("c99")
+        .flag("-pedantic")
+        .flag("-ffp-contract=off")
+        .warnings(true)
+        .extra_warnings(true)
+        .warnings_into_errors(true)
+        .compile("wt_ffi_trace");
 }

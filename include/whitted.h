@@ -12,6 +12,112 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
+#if defined(_MSC_VER)
+#define WT_ALIGNED(n) __declspec(align(n))
+#else
+#define WT_ALIGNED(n) __attribute__((aligned(n)))
+#endif
+
+/**
+ * The compile-time bound on `WtTraceOptions::max_depth` (it sizes the kernel's fixed
+ * ray-tree stack).
+ *
+ * ```
+ * assert_eq!(whitted::capi::WT_MAX_DEPTH, whitted::trace::MAX_DEPTH);
+ * ```
+ */
+#define WT_MAX_DEPTH 32
+
+/**
+ * The deepest BVH node depth (root = 0) the traversal stack holds.
+ *
+ * ```
+ * assert_eq!(whitted::capi::WT_MAX_TRAVERSAL_DEPTH as usize, whitted::MAX_TRAVERSAL_DEPTH);
+ * ```
+ */
+#define WT_MAX_TRAVERSAL_DEPTH 64
+
+/**
+ * `WtScene::camera_medium` for a camera in vacuum (no medium): `UINT32_MAX`.
+ *
+ * ```
+ * assert_eq!(whitted::capi::WT_NO_MEDIUM, whitted::trace::NO_MEDIUM);
+ * ```
+ */
+#define WT_NO_MEDIUM UINT32_MAX
+
+/**
+ * An owned BVH built by `wt_bvh_build`; read it with `wt_bvh_view`, free it with
+ * `wt_bvh_free`. Opaque to C.
+ *
+ * ```
+ * use whitted::capi::{wt_bvh_build, wt_bvh_free, WtBvh, WT_BUILD_QUALITY_FAST, WT_STATUS_OK};
+ * let mut bvh: *mut WtBvh = std::ptr::null_mut();
+ * let s = unsafe { wt_bvh_build(std::ptr::null(), 0, std::ptr::null(), 0, WT_BUILD_QUALITY_FAST, &mut bvh) };
+ * assert_eq!(s, WT_STATUS_OK);
+ * unsafe { wt_bvh_free(bvh) };
+ * ```
+ */
+typedef struct WtBvh WtBvh;
+
+/**
+ * The result of a fallible `wt_*` function: `WT_STATUS_OK` or one of the `WT_STATUS_*`
+ * error codes (a `uint32_t`, never a C enum, so any value is safe to pass around).
+ *
+ * ```
+ * use whitted::capi::{WtStatus, WT_STATUS_OK, WT_STATUS_BVH_CYCLE};
+ * let s: WtStatus = WT_STATUS_BVH_CYCLE;
+ * assert_ne!(s, WT_STATUS_OK);
+ * ```
+ */
+typedef uint32_t WtStatus;
+
+/**
+ * One node of a binary BVH in obvhs's `Bvh2Node` layout: 48 bytes, 16-byte aligned.
+ *
+ * - `min`, `max`: box corners as `x, y, z, pad` (the pad lane is ignored);
+ * - `prim_count == 0`: an inner node whose children are `nodes[first_index]` and
+ *   `nodes[first_index + 1]`;
+ * - `prim_count > 0`: a leaf over `primitive_indices[first_index .. first_index + prim_count]`;
+ * - `meta1`, `meta2`: free words, ignored.
+ *
+ * `nodes[0]` is the root. An array of them must be 16-byte aligned (the header declares the
+ * alignment; `malloc` may not give it: use `aligned_alloc` or an array of this type).
+ *
+ * ```
+ * use whitted::capi::WtBvhNode;
+ * assert_eq!((core::mem::size_of::<WtBvhNode>(), core::mem::align_of::<WtBvhNode>()), (48, 16));
+ * let leaf = WtBvhNode { min: [0.0; 4], max: [1.0; 4], prim_count: 1, ..WtBvhNode::default() };
+ * assert!(whitted::BvhNode::from(leaf).is_leaf());
+ * ```
+ */
+typedef struct WT_ALIGNED(16) WtBvhNode {
+    /**
+     * Box minimum corner: `x, y, z, pad`.
+     */
+    float min[4];
+    /**
+     * Box maximum corner: `x, y, z, pad`.
+     */
+    float max[4];
+    /**
+     * 0 for an inner node, otherwise the number of primitives in this leaf.
+     */
+    uint32_t prim_count;
+    /**
+     * Inner node: index of the first child. Leaf: first entry in the primitive indices.
+     */
+    uint32_t first_index;
+    /**
+     * Free word (obvhs `meta1`), ignored.
+     */
+    uint32_t meta1;
+    /**
+     * Free word (obvhs `meta2`), ignored.
+     */
+    uint32_t meta2;
+} WtBvhNode;
 
 /**
  * A 3-vector of `float`s (a point, a direction, a normal or an RGB triple).
@@ -38,6 +144,61 @@ typedef struct WtVec3 {
      */
     float z;
 } WtVec3;
+
+/**
+ * A triangle `a, b, c`; its geometric normal is `normalize((b-a)×(c-a))`.
+ *
+ * ```
+ * use whitted::capi::{WtTriangle, WtVec3};
+ * let v = |x, y, z| WtVec3 { x, y, z };
+ * let t = WtTriangle { a: v(0.0, 0.0, 0.0), b: v(1.0, 0.0, 0.0), c: v(0.0, 1.0, 0.0) };
+ * assert_eq!(whitted::trace::Triangle::from(t).b, whitted::Vec3::X);
+ * ```
+ */
+typedef struct WtTriangle {
+    /**
+     * First vertex.
+     */
+    struct WtVec3 a;
+    /**
+     * Second vertex.
+     */
+    struct WtVec3 b;
+    /**
+     * Third vertex.
+     */
+    struct WtVec3 c;
+} WtTriangle;
+
+/**
+ * A sphere; its normal points outward. `radius <= 0` (or non-finite) is never hit.
+ *
+ * ```
+ * use whitted::capi::{WtSphere, WtVec3};
+ * let s = WtSphere { center: WtVec3 { x: 0.0, y: 1.0, z: 0.0 }, radius: 0.5 };
+ * assert_eq!(whitted::trace::Sphere::from(s).radius, 0.5);
+ * ```
+ */
+typedef struct WtSphere {
+    /**
+     * Centre.
+     */
+    struct WtVec3 center;
+    /**
+     * Radius.
+     */
+    float radius;
+} WtSphere;
+
+/**
+ * How much build time `wt_bvh_build` spends for traversal speed: one of the
+ * `WT_BUILD_QUALITY_*` constants (obvhs's `BvhBuildParams` presets).
+ *
+ * ```
+ * assert_eq!(whitted::capi::WT_BUILD_QUALITY_MEDIUM, 2);
+ * ```
+ */
+typedef uint32_t WtBuildQuality;
 
 /**
  * A ray `origin + t * dir`, restricted to `t` in the open interval `(t_min, t_max)`.
@@ -136,6 +297,785 @@ typedef struct WtFresnelDielectric {
     float cos_t;
 } WtFresnelDielectric;
 
+/**
+ * The unbounded, two-sided plane `{p : normal·p = offset}`, kept outside the BVH.
+ *
+ * ```
+ * use whitted::capi::{WtPlane, WtVec3};
+ * let floor = WtPlane { normal: WtVec3 { x: 0.0, y: 1.0, z: 0.0 }, offset: 0.0 };
+ * assert_eq!(whitted::trace::Plane::from(floor).normal, whitted::Vec3::Y);
+ * ```
+ */
+typedef struct WtPlane {
+    /**
+     * Normal (any non-zero length).
+     */
+    struct WtVec3 normal;
+    /**
+     * Offset along the normal.
+     */
+    float offset;
+} WtPlane;
+
+/**
+ * How a material weights its reflection and transmission rays: one of the
+ * `WT_SURFACE_FRESNEL_*` constants.
+ *
+ * ```
+ * use whitted::capi::{wt_material_glass, WT_SURFACE_FRESNEL_EXACT};
+ * assert_eq!(wt_material_glass(1.5).fresnel, WT_SURFACE_FRESNEL_EXACT);
+ * ```
+ */
+typedef uint32_t WtSurfaceFresnel;
+
+/**
+ * A procedural checker albedo (Whitted's floor): the parity of
+ * `floor(scale·p·u) + floor(scale·p·v)` picks `WtMaterial::color` (even) or `color` (odd).
+ * `scale == 0` disables it.
+ *
+ * ```
+ * use whitted::capi::wt_material_diffuse;
+ * let m = wt_material_diffuse(whitted::capi::WtVec3 { x: 1.0, y: 1.0, z: 1.0 });
+ * assert_eq!(m.checker.scale, 0.0); // no checker
+ * ```
+ */
+typedef struct WtChecker {
+    /**
+     * Albedo of the odd squares.
+     */
+    struct WtVec3 color;
+    /**
+     * Squares per unit length; `0` disables the checker.
+     */
+    float scale;
+    /**
+     * First axis of the checker's plane.
+     */
+    struct WtVec3 u;
+    /**
+     * Second axis of the checker's plane.
+     */
+    struct WtVec3 v;
+} WtChecker;
+
+/**
+ * A surface and, when it transmits, the medium behind it. The colour at a hit is
+ * `albedo·(k_d·L_diffuse + k_a·L_ambient) + k_s·L_highlight + w_r·L_reflect + w_t·L_transmit`,
+ * `w_r`, `w_t` as `fresnel` says. Start from `wt_material_diffuse`, `wt_material_mirror`,
+ * `wt_material_glass` or `wt_material_conductor` and change fields.
+ *
+ * ```
+ * use whitted::capi::{wt_material_glass, WT_SURFACE_FRESNEL_EXACT};
+ * let g = wt_material_glass(1.5);
+ * assert_eq!((g.k_r, g.k_t, g.ior, g.fresnel), (1.0, 1.0, 1.5, WT_SURFACE_FRESNEL_EXACT));
+ * ```
+ */
+typedef struct WtMaterial {
+    /**
+     * The albedo (k_R, k_G, k_B).
+     */
+    struct WtVec3 color;
+    /**
+     * Diffuse coefficient k_d.
+     */
+    float k_d;
+    /**
+     * Ambient coefficient k_a.
+     */
+    float k_a;
+    /**
+     * Reflection coefficient k_r.
+     */
+    float k_r;
+    /**
+     * Transmission coefficient k_t.
+     */
+    float k_t;
+    /**
+     * Phong highlight coefficient k_s (white highlight `V·I·max(0, r·l)^shininess`).
+     */
+    float k_s;
+    /**
+     * Phong exponent.
+     */
+    float shininess;
+    /**
+     * Index of refraction of the medium behind the surface (> 0).
+     */
+    float ior;
+    /**
+     * Beer's-law attenuation coefficient per channel inside the medium (per unit length).
+     */
+    struct WtVec3 absorption;
+    /**
+     * A `WT_SURFACE_FRESNEL_*` constant; any other value is `WT_STATUS_INVALID_PARAMETER`.
+     */
+    WtSurfaceFresnel fresnel;
+    /**
+     * Real part η of a conductor's complex index, per channel.
+     */
+    struct WtVec3 conductor_eta;
+    /**
+     * Imaginary part k of a conductor's complex index, per channel.
+     */
+    struct WtVec3 conductor_k;
+    /**
+     * Procedural checker albedo.
+     */
+    struct WtChecker checker;
+} WtMaterial;
+
+/**
+ * A point light of intensity `I` per channel (no distance fall-off, as in the seed).
+ *
+ * ```
+ * use whitted::capi::{WtLight, WtVec3};
+ * let l = WtLight { position: WtVec3 { x: 0.0, y: 5.0, z: 0.0 }, intensity: WtVec3 { x: 1.0, y: 1.0, z: 1.0 } };
+ * assert_eq!(whitted::trace::Light::from(l).intensity, whitted::Vec3::ONE);
+ * ```
+ */
+typedef struct WtLight {
+    /**
+     * Position.
+     */
+    struct WtVec3 position;
+    /**
+     * Intensity `I_light` per channel.
+     */
+    struct WtVec3 intensity;
+} WtLight;
+
+/**
+ * Which background formula: one of the `WT_BACKGROUND_*` constants.
+ *
+ * ```
+ * use whitted::capi::{wt_background_card, WtVec3, WT_BACKGROUND_CARD};
+ * let up = WtVec3 { x: 0.0, y: 0.0, z: 1.0 };
+ * assert_eq!(wt_background_card(up, up, 4.0).kind, WT_BACKGROUND_CARD);
+ * ```
+ */
+typedef uint32_t WtBackgroundKind;
+
+/**
+ * What rays that leave the scene see (unless `WtScene::environment` is set).
+ *
+ * ```
+ * use whitted::capi::{wt_background_constant, WtVec3, WT_BACKGROUND_CONSTANT};
+ * let b = wt_background_constant(WtVec3 { x: 0.1, y: 0.2, z: 0.3 });
+ * assert_eq!((b.kind, b.color.z), (WT_BACKGROUND_CONSTANT, 0.3));
+ * ```
+ */
+typedef struct WtBackground {
+    /**
+     * A `WT_BACKGROUND_*` constant; any other value is `WT_STATUS_INVALID_PARAMETER`.
+     */
+    WtBackgroundKind kind;
+    /**
+     * Constant colour, horizon colour (gradient) or sky colour (card).
+     */
+    struct WtVec3 color;
+    /**
+     * Zenith colour (gradient).
+     */
+    struct WtVec3 zenith;
+    /**
+     * The up direction (unit).
+     */
+    struct WtVec3 up;
+    /**
+     * Exponent of the gradient (>= 0).
+     */
+    float exponent;
+} WtBackground;
+
+/**
+ * A host environment: the radiance seen along `dir` (any non-zero length) by rays that leave
+ * the scene; `user` is `WtScene::environment_user`. It must be safe to call from every thread
+ * the host traces on, must not unwind, and should be deterministic.
+ *
+ * ```
+ * use whitted::capi::{WtEnvironmentFn, WtVec3};
+ * unsafe extern "C" fn sky(_user: *mut core::ffi::c_void, dir: WtVec3) -> WtVec3 { dir }
+ * let f: WtEnvironmentFn = Some(sky);
+ * assert!(f.is_some());
+ * ```
+ */
+typedef struct WtVec3 (*WtEnvironmentFn)(void *user,
+                                         struct WtVec3 dir);
+
+/**
+ * A borrowed scene: pointers into the host's arrays and their counts. Nothing is copied or
+ * owned; the arrays must stay alive and unchanged while any `WtPreparedScene` made from this
+ * scene is used. An array pointer may be NULL when its count is 0 (an empty array); NULL with
+ * a count > 0 is `WT_STATUS_NULL_POINTER`, a misaligned pointer `WT_STATUS_MISALIGNED`.
+ *
+ * Triangles and spheres live in the BVH, whose primitive ids are `0 .. triangle_count` for
+ * the triangles followed by `triangle_count ..` for the spheres (`wt_bvh_build` numbers them
+ * so); planes are unbounded and tested separately. Each per-primitive material array has the
+ * same count as its primitive array. Start from `wt_scene_empty()` (a zeroed struct would
+ * put the camera inside material 0).
+ *
+ * ```
+ * use whitted::capi::{wt_scene_empty, WT_NO_MEDIUM};
+ * let s = wt_scene_empty();
+ * assert!(s.spheres.is_null() && s.sphere_count == 0);
+ * assert_eq!(s.camera_medium, WT_NO_MEDIUM);
+ * ```
+ */
+typedef struct WtScene {
+    /**
+     * The BVH over triangles and spheres (obvhs `Bvh2` node layout, 16-byte aligned).
+     */
+    const struct WtBvhNode *bvh_nodes;
+    /**
+     * Number of BVH nodes (0: no triangles or spheres are seen).
+     */
+    size_t bvh_node_count;
+    /**
+     * Leaf slots to primitive ids.
+     */
+    const uint32_t *bvh_primitive_indices;
+    /**
+     * Number of leaf slots.
+     */
+    size_t bvh_primitive_index_count;
+    /**
+     * Triangles.
+     */
+    const struct WtTriangle *triangles;
+    /**
+     * Material index per triangle (`triangle_count` entries).
+     */
+    const uint32_t *triangle_materials;
+    /**
+     * Number of triangles.
+     */
+    size_t triangle_count;
+    /**
+     * Spheres.
+     */
+    const struct WtSphere *spheres;
+    /**
+     * Material index per sphere (`sphere_count` entries).
+     */
+    const uint32_t *sphere_materials;
+    /**
+     * Number of spheres.
+     */
+    size_t sphere_count;
+    /**
+     * Planes.
+     */
+    const struct WtPlane *planes;
+    /**
+     * Material index per plane (`plane_count` entries).
+     */
+    const uint32_t *plane_materials;
+    /**
+     * Number of planes.
+     */
+    size_t plane_count;
+    /**
+     * Materials.
+     */
+    const struct WtMaterial *materials;
+    /**
+     * Number of materials.
+     */
+    size_t material_count;
+    /**
+     * Point lights.
+     */
+    const struct WtLight *lights;
+    /**
+     * Number of lights.
+     */
+    size_t light_count;
+    /**
+     * `I_ambient` per channel.
+     */
+    struct WtVec3 ambient;
+    /**
+     * What rays leaving the scene see, unless `environment` is set.
+     */
+    struct WtBackground background;
+    /**
+     * An optional host environment (NULL: use `background`).
+     */
+    WtEnvironmentFn environment;
+    /**
+     * Passed to `environment` as its `user` argument.
+     */
+    void *environment_user;
+    /**
+     * Index of the material whose medium the camera sits in, or `WT_NO_MEDIUM` (vacuum).
+     */
+    uint32_t camera_medium;
+} WtScene;
+
+/**
+ * What a scene holds, derived once by `wt_scene_prepare`; the trace is specialised on it.
+ *
+ * ```
+ * use whitted::capi::{wt_scene_empty, wt_scene_prepare, WtPreparedScene, WT_STATUS_OK};
+ * let mut p = WtPreparedScene::default();
+ * assert_eq!(unsafe { wt_scene_prepare(&wt_scene_empty(), &mut p) }, WT_STATUS_OK);
+ * assert!(!p.features.lights && !p.features.transmission);
+ * ```
+ */
+typedef struct WtFeatures {
+    /**
+     * Some surface spawns reflection rays.
+     */
+    bool reflection;
+    /**
+     * Some surface spawns transmission rays (refraction, media, attenuated shadows).
+     */
+    bool transmission;
+    /**
+     * Some medium attenuates (Beer's law).
+     */
+    bool absorption;
+    /**
+     * The scene has lights (shadow rays).
+     */
+    bool lights;
+    /**
+     * Some surface uses a procedural checker.
+     */
+    bool textures;
+    /**
+     * Some surface has a Phong highlight.
+     */
+    bool highlights;
+} WtFeatures;
+
+/**
+ * A scene validated once by `wt_scene_prepare`, which fills all three fields; `wt_trace` and
+ * `wt_render_rows` take this. It borrows the same arrays as its `scene` (they must stay alive
+ * and unchanged). `validated_magic` is a checksum of the other fields: a struct that
+ * `wt_scene_prepare` did not fill, or whose fields were changed since, gives
+ * `WT_STATUS_NOT_PREPARED`. Copying the struct is fine.
+ *
+ * ```
+ * use whitted::capi::{wt_scene_empty, wt_scene_prepare, WtPreparedScene, WT_STATUS_OK};
+ * let mut p = WtPreparedScene::default();
+ * assert_eq!(unsafe { wt_scene_prepare(&wt_scene_empty(), &mut p) }, WT_STATUS_OK);
+ * assert_ne!(p.validated_magic, 0);
+ * ```
+ */
+typedef struct WtPreparedScene {
+    /**
+     * The scene, as passed to `wt_scene_prepare`.
+     */
+    struct WtScene scene;
+    /**
+     * What it holds.
+     */
+    struct WtFeatures features;
+    /**
+     * Checksum of `scene` and `features` written by `wt_scene_prepare` (never 0).
+     */
+    uint32_t validated_magic;
+} WtPreparedScene;
+
+/**
+ * What an untraced branch of the ray tree contributes: one of the `WT_TERMINATION_*`
+ * constants.
+ *
+ * ```
+ * use whitted::capi::{wt_trace_options_default, WtTraceOptions, WT_TERMINATION_BACKGROUND};
+ * let mut o = WtTraceOptions::default();
+ * unsafe { wt_trace_options_default(&mut o) };
+ * assert_eq!(o.termination, WT_TERMINATION_BACKGROUND);
+ * ```
+ */
+typedef uint32_t WtTermination;
+
+/**
+ * How secondary rays avoid spurious self-occlusion: one of the `WT_SELF_OCCLUSION_*`
+ * constants.
+ *
+ * ```
+ * use whitted::capi::{wt_trace_options_default, WtTraceOptions, WT_SELF_OCCLUSION_ROBUST};
+ * let mut o = WtTraceOptions::default();
+ * unsafe { wt_trace_options_default(&mut o) };
+ * assert_eq!(o.self_occlusion, WT_SELF_OCCLUSION_ROBUST);
+ * ```
+ */
+typedef uint32_t WtSelfOcclusion;
+
+/**
+ * The ambient model: one of the `WT_AMBIENT_*` constants.
+ *
+ * ```
+ * use whitted::capi::{wt_trace_options_default, WtTraceOptions, WT_AMBIENT_SHADOWED};
+ * let mut o = WtTraceOptions::default();
+ * unsafe { wt_trace_options_default(&mut o) };
+ * assert_eq!(o.ambient, WT_AMBIENT_SHADOWED);
+ * ```
+ */
+typedef uint32_t WtAmbientMode;
+
+/**
+ * The ray/triangle test: one of the `WT_TRIANGLE_TEST_*` constants.
+ *
+ * ```
+ * use whitted::capi::{wt_trace_options_default, WtTraceOptions, WT_TRIANGLE_TEST_WATERTIGHT};
+ * let mut o = WtTraceOptions::default();
+ * unsafe { wt_trace_options_default(&mut o) };
+ * assert_eq!(o.triangle_test, WT_TRIANGLE_TEST_WATERTIGHT);
+ * ```
+ */
+typedef uint32_t WtTriangleTest;
+
+/**
+ * The ray/sphere root finder: one of the `WT_SPHERE_TEST_*` constants.
+ *
+ * ```
+ * use whitted::capi::{wt_trace_options_default, WtTraceOptions, WT_SPHERE_TEST_STABLE};
+ * let mut o = WtTraceOptions::default();
+ * unsafe { wt_trace_options_default(&mut o) };
+ * assert_eq!(o.sphere_test, WT_SPHERE_TEST_STABLE);
+ * ```
+ */
+typedef uint32_t WtSphereTest;
+
+/**
+ * How a trace runs. Fill it with `wt_trace_options_default` and change fields.
+ *
+ * ```
+ * use whitted::capi::{wt_trace_options_default, WtTraceOptions};
+ * let mut o = WtTraceOptions::default();
+ * unsafe { wt_trace_options_default(&mut o) };
+ * assert_eq!((o.max_depth, o.min_weight), (8, 1e-3));
+ * ```
+ */
+typedef struct WtTraceOptions {
+    /**
+     * Reflection/transmission generations allowed (camera rays are depth 0);
+     * <= `WT_MAX_DEPTH`, else `WT_STATUS_DEPTH_OVER_MAXIMUM`.
+     */
+    uint32_t max_depth;
+    /**
+     * Branches whose accumulated weight (largest channel) is below this are not traced.
+     */
+    float min_weight;
+    /**
+     * A `WT_TERMINATION_*` constant: what untraced branches contribute.
+     */
+    WtTermination termination;
+    /**
+     * The colour for `WT_TERMINATION_CONSTANT`.
+     */
+    struct WtVec3 termination_color;
+    /**
+     * A `WT_SELF_OCCLUSION_*` constant.
+     */
+    WtSelfOcclusion self_occlusion;
+    /**
+     * ε for `WT_SELF_OCCLUSION_EPSILON` and `WT_SELF_OCCLUSION_NORMAL_OFFSET` (scene units).
+     */
+    float epsilon;
+    /**
+     * A `WT_AMBIENT_*` constant.
+     */
+    WtAmbientMode ambient;
+    /**
+     * A `WT_TRIANGLE_TEST_*` constant.
+     */
+    WtTriangleTest triangle_test;
+    /**
+     * A `WT_SPHERE_TEST_*` constant.
+     */
+    WtSphereTest sphere_test;
+} WtTraceOptions;
+
+/**
+ * Per-call ray statistics. The trace functions *add* their counts into it (zero it first;
+ * `max_depth` takes the maximum), so one struct can sum many calls.
+ *
+ * ```
+ * use whitted::capi::WtTraceStats;
+ * let s = WtTraceStats { camera_rays: 2, ..WtTraceStats::default() };
+ * assert_eq!(whitted::trace::TraceStats::from(s).total_rays(), 2);
+ * ```
+ */
+typedef struct WtTraceStats {
+    /**
+     * Primary rays traced.
+     */
+    uint64_t camera_rays;
+    /**
+     * Shadow rays traced.
+     */
+    uint64_t shadow_rays;
+    /**
+     * Reflection rays traced.
+     */
+    uint64_t reflection_rays;
+    /**
+     * Transmission (refraction) rays traced.
+     */
+    uint64_t transmission_rays;
+    /**
+     * Deepest ray-tree level reached (camera rays are depth 0).
+     */
+    uint32_t max_depth;
+    /**
+     * Branches not traced because their accumulated weight fell below `min_weight`.
+     */
+    uint64_t weight_cutoffs;
+    /**
+     * Branches not traced because they would exceed `max_depth`.
+     */
+    uint64_t depth_cutoffs;
+    /**
+     * Times a medium could not be entered because too many were nested.
+     */
+    uint64_t media_overflows;
+} WtTraceStats;
+
+/**
+ * A pinhole camera: the ray through normalised image coordinates `(sx, sy) ∈ [-1, 1]²` is
+ * `origin + t·(forward + sx·right + sy·up)`. Make one with `wt_camera_look_at`.
+ *
+ * ```
+ * use whitted::capi::{wt_camera_look_at, WtVec3};
+ * let v = |x, y, z| WtVec3 { x, y, z };
+ * let cam = wt_camera_look_at(v(0.0, 0.0, 0.0), v(0.0, 0.0, -1.0), v(0.0, 1.0, 0.0), 90.0, 1.0);
+ * assert_eq!(cam.forward, v(0.0, 0.0, -1.0));
+ * ```
+ */
+typedef struct WtCamera {
+    /**
+     * Eye position.
+     */
+    struct WtVec3 origin;
+    /**
+     * Unit viewing direction.
+     */
+    struct WtVec3 forward;
+    /**
+     * Half-width vector of the image plane at distance 1.
+     */
+    struct WtVec3 right;
+    /**
+     * Half-height vector of the image plane at distance 1.
+     */
+    struct WtVec3 up;
+} WtCamera;
+
+/**
+ * obvhs `very_fast_build`.
+ */
+#define WT_BUILD_QUALITY_VERY_FAST 0
+
+/**
+ * obvhs `fast_build`.
+ */
+#define WT_BUILD_QUALITY_FAST 1
+
+/**
+ * obvhs `medium_build`, the default of the Rust `OwnedScene`.
+ */
+#define WT_BUILD_QUALITY_MEDIUM 2
+
+/**
+ * obvhs `slow_build`.
+ */
+#define WT_BUILD_QUALITY_SLOW 3
+
+/**
+ * Success.
+ */
+#define WT_STATUS_OK 0
+
+/**
+ * A count is impossible for the array it describes (count × element size exceeds
+ * `PTRDIFF_MAX` or wraps the address space).
+ */
+#define WT_STATUS_BAD_COUNTS 1
+
+/**
+ * A primitive (or `camera_medium`) names a material index `>= material_count`.
+ */
+#define WT_STATUS_MATERIAL_OUT_OF_RANGE 3
+
+/**
+ * A NaN, an infinity, a value out of its documented range, or an enum field
+ * (`WtMaterial::fresnel`, `WtBackground::kind`, the `WtTraceOptions` modes, a build
+ * quality) holding a value none of its constants has.
+ */
+#define WT_STATUS_INVALID_PARAMETER 4
+
+/**
+ * `WtTraceOptions::max_depth` exceeds `WT_MAX_DEPTH`.
+ */
+#define WT_STATUS_DEPTH_OVER_MAXIMUM 5
+
+/**
+ * An output buffer is too small for the requested rows, or the rows are not a range inside
+ * the image (`y0 > y1`, `y1 > height`, `width == 0`).
+ */
+#define WT_STATUS_BAD_BUFFER 6
+
+/**
+ * A required pointer is NULL, or an array pointer is NULL while its count is > 0.
+ */
+#define WT_STATUS_NULL_POINTER 7
+
+/**
+ * A pointer is not aligned for its type (`WtBvhNode` arrays need 16 bytes).
+ */
+#define WT_STATUS_MISALIGNED 8
+
+/**
+ * A `WtPreparedScene` that `wt_scene_prepare` did not fill, or whose fields were changed
+ * since (its `validated_magic` does not match them).
+ */
+#define WT_STATUS_NOT_PREPARED 9
+
+/**
+ * A host-side helper (`wt_bvh_build`) failed unexpectedly; nothing was returned.
+ */
+#define WT_STATUS_INTERNAL_ERROR 10
+
+/**
+ * BVH: an inner node's children `first_index`, `first_index + 1` are not both valid nodes.
+ */
+#define WT_STATUS_BVH_CHILD_OUT_OF_RANGE 17
+
+/**
+ * BVH: a leaf's range runs past the end of the primitive-index array.
+ */
+#define WT_STATUS_BVH_LEAF_OUT_OF_RANGE 18
+
+/**
+ * BVH: a primitive index is `>= triangle_count + sphere_count`.
+ */
+#define WT_STATUS_BVH_PRIMITIVE_OUT_OF_RANGE 19
+
+/**
+ * BVH: a node is reached twice (a cycle, a self-loop or a shared subtree).
+ */
+#define WT_STATUS_BVH_CYCLE 20
+
+/**
+ * BVH: a node is deeper than `WT_MAX_TRAVERSAL_DEPTH`.
+ */
+#define WT_STATUS_BVH_TOO_DEEP 21
+
+/**
+ * BVH: a traversal of an unvalidated BVH ran out of stack (no node was dropped silently).
+ */
+#define WT_STATUS_BVH_STACK_OVERFLOW 22
+
+/**
+ * BVH: a node's box has a NaN coordinate.
+ */
+#define WT_STATUS_BVH_NAN_BOX 23
+
+/**
+ * BVH: a child's box is not inside its parent's.
+ */
+#define WT_STATUS_BVH_BOX_NOT_NESTED 24
+
+/**
+ * `k_r` and `k_t` as given, independent of the viewing angle (classic Whitted).
+ */
+#define WT_SURFACE_FRESNEL_CONSTANT 0
+
+/**
+ * Dielectric: reflection `k_r·F`, transmission `k_t·(1 − F)`, exact unpolarized Fresnel.
+ */
+#define WT_SURFACE_FRESNEL_EXACT 1
+
+/**
+ * As `WT_SURFACE_FRESNEL_EXACT` with Schlick's approximation of `F`.
+ */
+#define WT_SURFACE_FRESNEL_SCHLICK 2
+
+/**
+ * Conductor: reflection `k_r·F_c(θ, η, k)` per channel; no transmission.
+ */
+#define WT_SURFACE_FRESNEL_CONDUCTOR 3
+
+/**
+ * `color` everywhere.
+ */
+#define WT_BACKGROUND_CONSTANT 0
+
+/**
+ * A vertical sky gradient `lerp(color, zenith, s^exponent)`, `s = max(0, d̂·up)`.
+ */
+#define WT_BACKGROUND_GRADIENT 1
+
+/**
+ * The business card's sky `color·(1 − d̂·up)^exponent`.
+ */
+#define WT_BACKGROUND_CARD 2
+
+/**
+ * The background seen along the untraced ray's direction.
+ */
+#define WT_TERMINATION_BACKGROUND 0
+
+/**
+ * Black.
+ */
+#define WT_TERMINATION_BLACK 1
+
+/**
+ * `WtTraceOptions::termination_color`.
+ */
+#define WT_TERMINATION_CONSTANT 2
+
+/**
+ * Start at the hit point, accept only `t > epsilon`.
+ */
+#define WT_SELF_OCCLUSION_EPSILON 0
+
+/**
+ * Start at `p + epsilon·N` on the side the ray leaves to.
+ */
+#define WT_SELF_OCCLUSION_NORMAL_OFFSET 1
+
+/**
+ * Wächter & Binder's scale-robust integer-ulp offset (Ray Tracing Gems ch. 6); the default.
+ */
+#define WT_SELF_OCCLUSION_ROBUST 2
+
+/**
+ * `L_ambient = I_ambient·Π(1 − V)`: ambient only where lights are occluded (the seed).
+ */
+#define WT_AMBIENT_SHADOWED 0
+
+/**
+ * `L_ambient = I_ambient`: the classic always-on ambient term.
+ */
+#define WT_AMBIENT_ALWAYS 1
+
+/**
+ * Woop, Benthin and Wald 2013: no ray slips through a shared edge.
+ */
+#define WT_TRIANGLE_TEST_WATERTIGHT 0
+
+/**
+ * Möller–Trumbore 1997: faster, may leak at shared edges.
+ */
+#define WT_TRIANGLE_TEST_MOLLER_TRUMBORE 1
+
+/**
+ * Discriminant from |f − (f·d)d| and the citardauq root (Haines et al., RTG ch. 7).
+ */
+#define WT_SPHERE_TEST_STABLE 0
+
+/**
+ * The textbook quadratic b² − 4ac.
+ */
+#define WT_SPHERE_TEST_NAIVE 1
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -151,6 +1091,106 @@ extern "C" {
  * ```
  */
 const char *wt_version(void);
+
+/**
+ * Checks a BVH in one allocation-free pass (depth first; the first problem found is
+ * returned): child links inside `nodes` (`WT_STATUS_BVH_CHILD_OUT_OF_RANGE`), leaf ranges
+ * inside `primitive_indices` (`WT_STATUS_BVH_LEAF_OUT_OF_RANGE`), primitive ids
+ * `< primitive_count` (`WT_STATUS_BVH_PRIMITIVE_OUT_OF_RANGE`), no node reached twice
+ * (`WT_STATUS_BVH_CYCLE`), no node deeper than `WT_MAX_TRAVERSAL_DEPTH`
+ * (`WT_STATUS_BVH_TOO_DEEP`), no NaN box (`WT_STATUS_BVH_NAN_BOX`), child boxes inside their
+ * parents' (`WT_STATUS_BVH_BOX_NOT_NESTED`). `node_count == 0` is an empty scene:
+ * `WT_STATUS_OK`. NULL with a count > 0 is `WT_STATUS_NULL_POINTER`, a node array that is
+ * not 16-byte aligned `WT_STATUS_MISALIGNED`. `wt_scene_prepare` runs the same check;
+ * traversal stays memory-safe on a BVH that never passed it.
+ *
+ * # Safety
+ * `nodes` must be NULL or point to `node_count` readable nodes, `primitive_indices` NULL or
+ * to `primitive_index_count` readable `uint32_t`s.
+ *
+ * ```
+ * use whitted::capi::{wt_bvh_validate, WtBvhNode, WT_STATUS_OK, WT_STATUS_BVH_CHILD_OUT_OF_RANGE};
+ * let leaf = WtBvhNode { min: [0.0; 4], max: [1.0; 4], prim_count: 1, ..WtBvhNode::default() };
+ * let ids = [0u32];
+ * assert_eq!(unsafe { wt_bvh_validate(&leaf, 1, ids.as_ptr(), 1, 1) }, WT_STATUS_OK);
+ * // An inner node whose children would be nodes 1 and 2 of a one-node array:
+ * let root = WtBvhNode { prim_count: 0, first_index: 1, ..leaf };
+ * assert_eq!(unsafe { wt_bvh_validate(&root, 1, ids.as_ptr(), 1, 1) }, WT_STATUS_BVH_CHILD_OUT_OF_RANGE);
+ * ```
+ */
+WtStatus wt_bvh_validate(const struct WtBvhNode *nodes,
+                         size_t node_count,
+                         const uint32_t *primitive_indices,
+                         size_t primitive_index_count,
+                         size_t primitive_count);
+
+/**
+ * Host side: builds a BVH over `triangles` and `spheres` with obvhs's PLOC builder,
+ * primitive ids `0 .. triangle_count` for the triangles then `triangle_count ..` for the
+ * spheres (as `WtScene` expects); primitives the intersectors can never hit (non-finite,
+ * `radius <= 0`) are left out. The same call as the Rust `build_scene_bvh`, so the same
+ * nodes. On `WT_STATUS_OK`, `*out` holds a new handle (free it with `wt_bvh_free`);
+ * otherwise `*out` is untouched. `WT_STATUS_INVALID_PARAMETER` for an unknown `quality`.
+ *
+ * # Safety
+ * `triangles` / `spheres` must be NULL or point to `triangle_count` / `sphere_count`
+ * readable elements; `out` must be NULL or writable.
+ *
+ * ```
+ * use whitted::capi::*;
+ * let spheres = [WtSphere { center: WtVec3 { x: 0.0, y: 0.0, z: -4.0 }, radius: 1.0 }];
+ * let mut bvh: *mut WtBvh = std::ptr::null_mut();
+ * let s = unsafe { wt_bvh_build(std::ptr::null(), 0, spheres.as_ptr(), 1, WT_BUILD_QUALITY_MEDIUM, &mut bvh) };
+ * assert_eq!(s, WT_STATUS_OK);
+ * let (mut nodes, mut n, mut ids, mut m) = (std::ptr::null(), 0, std::ptr::null(), 0);
+ * assert_eq!(unsafe { wt_bvh_view(bvh, &mut nodes, &mut n, &mut ids, &mut m) }, WT_STATUS_OK);
+ * assert_eq!((n, m), (1, 1)); // one sphere: a root leaf
+ * assert_eq!(unsafe { wt_bvh_validate(nodes, n, ids, m, 1) }, WT_STATUS_OK);
+ * unsafe { wt_bvh_free(bvh) };
+ * ```
+ */
+WtStatus wt_bvh_build(const struct WtTriangle *triangles,
+                      size_t triangle_count,
+                      const struct WtSphere *spheres,
+                      size_t sphere_count,
+                      WtBuildQuality quality,
+                      struct WtBvh **out);
+
+/**
+ * Frees a BVH from `wt_bvh_build` (NULL is ignored). Pointers from `wt_bvh_view` dangle
+ * afterwards.
+ *
+ * # Safety
+ * `bvh` must be NULL or a handle from `wt_bvh_build` not freed before.
+ *
+ * ```
+ * unsafe { whitted::capi::wt_bvh_free(std::ptr::null_mut()) }; // a no-op
+ * ```
+ */
+void wt_bvh_free(struct WtBvh *bvh);
+
+/**
+ * The arrays of a built BVH, borrowed (valid until `wt_bvh_free`), ready for
+ * `WtScene::bvh_nodes` / `bvh_primitive_indices`: writes the node array (16-byte
+ * aligned) and its length, and the primitive-index array and its length.
+ * `WT_STATUS_NULL_POINTER` (outputs untouched) if any pointer is NULL. An empty BVH gives
+ * counts of 0.
+ *
+ * # Safety
+ * `bvh` must be NULL or a live handle from `wt_bvh_build`; each output NULL or writable.
+ *
+ * ```
+ * use whitted::capi::*;
+ * let (mut nodes, mut n, mut ids, mut m) = (std::ptr::null(), 9, std::ptr::null(), 9);
+ * let s = unsafe { wt_bvh_view(std::ptr::null(), &mut nodes, &mut n, &mut ids, &mut m) };
+ * assert_eq!((s, n), (WT_STATUS_NULL_POINTER, 9));
+ * ```
+ */
+WtStatus wt_bvh_view(const struct WtBvh *bvh,
+                     const struct WtBvhNode **nodes,
+                     size_t *node_count,
+                     const uint32_t **primitive_indices,
+                     size_t *primitive_index_count);
 
 /**
  * Nearest ray/sphere hit, numerically stable form (discriminant from |f - (f.d)d|, Haines
@@ -460,6 +1500,299 @@ struct WtVec3 wt_fresnel_conductor(float cos_i,
  */
 struct WtVec3 wt_beer(struct WtVec3 sigma,
                       float distance);
+
+/**
+ * A static NUL-terminated English description of `status`, e.g. "ok" or
+ * "BVH node reached twice (cycle or shared subtree)"; "unknown status" for a value that is
+ * no `WT_STATUS_*` constant. Never NULL, never to be freed.
+ *
+ * ```
+ * use whitted::capi::{wt_status_str, WT_STATUS_OK, WT_STATUS_NULL_POINTER};
+ * let s = |code| unsafe { std::ffi::CStr::from_ptr(wt_status_str(code)) }.to_str().unwrap();
+ * assert_eq!(s(WT_STATUS_OK), "ok");
+ * assert_eq!(s(WT_STATUS_NULL_POINTER), "NULL pointer");
+ * assert_eq!(s(12345), "unknown status");
+ * ```
+ */
+const char *wt_status_str(WtStatus status);
+
+/**
+ * The empty scene: every array NULL with count 0, ambient 0, a black constant background, no
+ * environment, the camera in vacuum (`WT_NO_MEDIUM`). Fill in the arrays you have.
+ *
+ * ```
+ * use whitted::capi::{wt_scene_empty, WT_BACKGROUND_CONSTANT};
+ * let s = wt_scene_empty();
+ * assert_eq!((s.material_count, s.background.kind), (0, WT_BACKGROUND_CONSTANT));
+ * assert!(s.environment.is_none());
+ * ```
+ */
+struct WtScene wt_scene_empty(void);
+
+/**
+ * Validates `*scene` once (counts, pointers, BVH, material indices, enum fields and
+ * parameters), derives its features and fills `*out`, which `wt_trace` and `wt_render_rows`
+ * then take. Costs one pass over the BVH and the material indices. The scene's arrays are
+ * borrowed, not copied: they must stay alive and unchanged while `*out` is used.
+ *
+ * Errors (`*out` untouched): `WT_STATUS_NULL_POINTER` (NULL `scene`/`out`, or an array NULL
+ * with a count > 0), `WT_STATUS_MISALIGNED`, `WT_STATUS_BAD_COUNTS`, a `WT_STATUS_BVH_*`
+ * code, `WT_STATUS_MATERIAL_OUT_OF_RANGE` (a primitive's material index or `camera_medium`),
+ * `WT_STATUS_INVALID_PARAMETER` (NaN/inf or out-of-range values, unknown enum values).
+ *
+ * # Safety
+ * `scene` must be NULL or readable, each of its arrays NULL or readable for its count;
+ * `out` must be NULL or writable.
+ *
+ * ```
+ * use whitted::capi::*;
+ * let v = |x, y, z| WtVec3 { x, y, z };
+ * let planes = [WtPlane { normal: v(0.0, 1.0, 0.0), offset: 0.0 }];
+ * let plane_materials = [0u32];
+ * let materials = [wt_material_diffuse(v(1.0, 1.0, 1.0))];
+ * let mut s = wt_scene_empty();
+ * (s.planes, s.plane_materials, s.plane_count) = (planes.as_ptr(), plane_materials.as_ptr(), 1);
+ * (s.materials, s.material_count) = (materials.as_ptr(), 1);
+ * let mut p = WtPreparedScene::default();
+ * assert_eq!(unsafe { wt_scene_prepare(&s, &mut p) }, WT_STATUS_OK);
+ * s.material_count = 0; // plane material 0 no longer exists
+ * assert_eq!(unsafe { wt_scene_prepare(&s, &mut p) }, WT_STATUS_MATERIAL_OUT_OF_RANGE);
+ * assert_eq!(unsafe { wt_scene_prepare(std::ptr::null(), &mut p) }, WT_STATUS_NULL_POINTER);
+ * ```
+ */
+WtStatus wt_scene_prepare(const struct WtScene *scene,
+                          struct WtPreparedScene *out);
+
+/**
+ * Traces one ray through a prepared scene and writes its radiance (linear RGB) to `*color`;
+ * the ray's counts are added into `*stats` when it is not NULL. The ray may have any
+ * non-zero direction; its `t_min`/`t_max` bound the first segment.
+ *
+ * Errors (`*color` and `*stats` untouched): `WT_STATUS_NULL_POINTER`, `WT_STATUS_MISALIGNED`,
+ * `WT_STATUS_NOT_PREPARED`, `WT_STATUS_INVALID_PARAMETER` (unknown option modes, NaN options,
+ * a NaN/inf/zero-direction ray, or an unknown material `fresnel` tag written since
+ * preparing), `WT_STATUS_DEPTH_OVER_MAXIMUM`, a `WT_STATUS_BVH_*` code when traversal fails.
+ * Each call re-checks the material tags (one pass over the materials): trace many rays with
+ * `wt_render_rows` where possible.
+ *
+ * # Safety
+ * `scene` must be NULL or a readable prepared scene whose arrays are still alive and
+ * unchanged; `ray` and `options` NULL or readable; `color` NULL or writable; `stats` NULL or
+ * readable and writable.
+ *
+ * ```
+ * use whitted::capi::*;
+ * let mut s = wt_scene_empty();
+ * s.background = wt_background_constant(WtVec3 { x: 0.1, y: 0.2, z: 0.3 });
+ * let mut p = WtPreparedScene::default();
+ * assert_eq!(unsafe { wt_scene_prepare(&s, &mut p) }, WT_STATUS_OK);
+ * let mut o = WtTraceOptions::default();
+ * unsafe { wt_trace_options_default(&mut o) };
+ * let ray = WtRay { origin: WtVec3::default(), dir: WtVec3 { x: 0.0, y: 0.0, z: 1.0 }, t_min: 0.0, t_max: f32::INFINITY };
+ * let (mut c, mut stats) = (WtVec3::default(), WtTraceStats::default());
+ * assert_eq!(unsafe { wt_trace(&p, &ray, &o, &mut c, &mut stats) }, WT_STATUS_OK);
+ * assert_eq!((c.x, c.y, c.z, stats.camera_rays), (0.1, 0.2, 0.3, 1));
+ * o.max_depth = WT_MAX_DEPTH + 1;
+ * assert_eq!(unsafe { wt_trace(&p, &ray, &o, &mut c, std::ptr::null_mut()) }, WT_STATUS_DEPTH_OVER_MAXIMUM);
+ * ```
+ */
+WtStatus wt_trace(const struct WtPreparedScene *scene,
+                  const struct WtRay *ray,
+                  const struct WtTraceOptions *options,
+                  struct WtVec3 *color,
+                  struct WtTraceStats *stats);
+
+/**
+ * Renders rows `y0 .. y1` of a `width × height` pinhole image of a prepared scene into
+ * `rgb`: linear RGB, 3 floats a pixel, row-major, starting with row `y0` at `rgb[0]` (row 0
+ * is the top of the image, pixel centres at `(x + 0.5, y + 0.5)`). `rgb_len` is the number
+ * of floats available at `rgb` and must be at least `3·width·(y1 − y0)`; only those are
+ * written. Calls for disjoint row ranges are independent: hosts parallelise by rows, one
+ * call per thread. The rows' counts are added into `*stats` when it is not NULL.
+ *
+ * Errors: `WT_STATUS_BAD_BUFFER` (buffer too small, `y0 > y1`, `y1 > height`, `width == 0`),
+ * and those of `wt_trace`; `*stats` is then untouched, and the contents of `rgb` are
+ * unspecified when a BVH traversal error stopped the render midway.
+ *
+ * # Safety
+ * As `wt_trace`; `camera` NULL or readable; `rgb` NULL or writable for `rgb_len` floats, not
+ * overlapping anything else passed.
+ *
+ * ```
+ * use whitted::capi::*;
+ * let mut s = wt_scene_empty();
+ * s.background = wt_background_constant(WtVec3 { x: 1.0, y: 1.0, z: 1.0 });
+ * let mut p = WtPreparedScene::default();
+ * assert_eq!(unsafe { wt_scene_prepare(&s, &mut p) }, WT_STATUS_OK);
+ * let mut o = WtTraceOptions::default();
+ * unsafe { wt_trace_options_default(&mut o) };
+ * let v = |x, y, z| WtVec3 { x, y, z };
+ * let cam = wt_camera_look_at(v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 0.0, 1.0), 60.0, 1.0);
+ * let mut rgb = [0.0f32; 3 * 4 * 2];
+ * let mut stats = WtTraceStats::default();
+ * let st = unsafe { wt_render_rows(&p, &cam, &o, 4, 4, 1, 3, rgb.as_mut_ptr(), rgb.len(), &mut stats) };
+ * assert_eq!((st, stats.camera_rays), (WT_STATUS_OK, 8));
+ * assert!(rgb.iter().all(|&c| c == 1.0));
+ * let small = unsafe { wt_render_rows(&p, &cam, &o, 4, 4, 0, 3, rgb.as_mut_ptr(), rgb.len(), &mut stats) };
+ * assert_eq!(small, WT_STATUS_BAD_BUFFER);
+ * ```
+ */
+WtStatus wt_render_rows(const struct WtPreparedScene *scene,
+                        const struct WtCamera *camera,
+                        const struct WtTraceOptions *options,
+                        uint32_t width,
+                        uint32_t height,
+                        uint32_t y0,
+                        uint32_t y1,
+                        float *rgb,
+                        size_t rgb_len,
+                        struct WtTraceStats *stats);
+
+/**
+ * Encodes linear RGB floats to 8-bit sRGB (IEC 61966-2-1 on values clamped to [0, 1], NaN as
+ * 0, rounded to nearest): `min(n, out_len)` bytes, the same bytes as the Rust
+ * `encode_srgb8`. Returns how many bytes were written: 0 for a NULL or misaligned pointer
+ * whose count is > 0.
+ *
+ * # Safety
+ * `linear` must be NULL or readable for `n` floats; `out` NULL or writable for `out_len`
+ * bytes.
+ *
+ * ```
+ * use whitted::capi::wt_encode_srgb8;
+ * let mut px = [0u8; 3];
+ * assert_eq!(unsafe { wt_encode_srgb8([0.0f32, 1.0, 0.5].as_ptr(), 3, px.as_mut_ptr(), 3) }, 3);
+ * assert_eq!(px, [0, 255, 188]);
+ * assert_eq!(unsafe { wt_encode_srgb8(std::ptr::null(), 3, px.as_mut_ptr(), 3) }, 0);
+ * ```
+ */
+size_t wt_encode_srgb8(const float *linear,
+                       size_t n,
+                       uint8_t *out,
+                       size_t out_len);
+
+/**
+ * Writes the default trace options to `*out` (NULL: nothing): `max_depth` 8, `min_weight`
+ * 1e-3, background termination (`termination_color` black), the robust self-occlusion
+ * offset (`epsilon` 1e-4 for the other modes), shadowed ambient, watertight triangles,
+ * stable spheres.
+ *
+ * # Safety
+ * `out` must be NULL or writable.
+ *
+ * ```
+ * use whitted::capi::*;
+ * let mut o = WtTraceOptions::default();
+ * unsafe { wt_trace_options_default(&mut o) };
+ * assert_eq!((o.max_depth, o.epsilon, o.self_occlusion), (8, 1e-4, WT_SELF_OCCLUSION_ROBUST));
+ * ```
+ */
+void wt_trace_options_default(struct WtTraceOptions *out);
+
+/**
+ * A pinhole camera at `eye` looking at `target`, `up` roughly up, `vfov_deg` the vertical
+ * field of view in degrees, `aspect` = width / height (the Rust `Camera::look_at`).
+ *
+ * ```
+ * use whitted::capi::{wt_camera_look_at, WtVec3};
+ * let v = |x, y, z| WtVec3 { x, y, z };
+ * let cam = wt_camera_look_at(v(0.0, 0.0, 5.0), v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0), 90.0, 2.0);
+ * assert_eq!(cam.forward, v(0.0, 0.0, -1.0));
+ * assert!((cam.up.y - 1.0).abs() < 1e-6 && (cam.right.x - 2.0).abs() < 1e-6); // tan 45° = 1
+ * ```
+ */
+struct WtCamera wt_camera_look_at(struct WtVec3 eye,
+                                  struct WtVec3 target,
+                                  struct WtVec3 up,
+                                  float vfov_deg,
+                                  float aspect);
+
+/**
+ * A matte surface of albedo `color`: `k_d = 1`, `k_a = 1`, nothing else.
+ *
+ * ```
+ * use whitted::capi::{wt_material_diffuse, WtVec3};
+ * let m = wt_material_diffuse(WtVec3 { x: 0.8, y: 0.8, z: 0.8 });
+ * assert_eq!((m.k_d, m.k_a, m.k_r, m.k_t), (1.0, 1.0, 0.0, 0.0));
+ * ```
+ */
+struct WtMaterial wt_material_diffuse(struct WtVec3 color);
+
+/**
+ * A perfect mirror with constant reflection coefficient `k_r` (no diffuse, no ambient).
+ *
+ * ```
+ * use whitted::capi::{wt_material_mirror, WT_SURFACE_FRESNEL_CONSTANT};
+ * let m = wt_material_mirror(0.9);
+ * assert_eq!((m.k_r, m.k_d, m.fresnel), (0.9, 0.0, WT_SURFACE_FRESNEL_CONSTANT));
+ * ```
+ */
+struct WtMaterial wt_material_mirror(float k_r);
+
+/**
+ * Clear glass (or water) of index `ior`, weighted by exact Fresnel (`k_r = k_t = 1`).
+ *
+ * ```
+ * use whitted::capi::{wt_material_glass, WT_SURFACE_FRESNEL_EXACT};
+ * let m = wt_material_glass(1.33);
+ * assert_eq!((m.ior, m.k_t, m.fresnel), (1.33, 1.0, WT_SURFACE_FRESNEL_EXACT));
+ * ```
+ */
+struct WtMaterial wt_material_glass(float ior);
+
+/**
+ * A conductor of complex index `eta + i k` per channel, reflection weighted by the conductor
+ * Fresnel equations.
+ *
+ * ```
+ * use whitted::capi::{wt_material_conductor, WtVec3, WT_SURFACE_FRESNEL_CONDUCTOR};
+ * let gold = wt_material_conductor(WtVec3 { x: 0.18, y: 0.42, z: 1.37 }, WtVec3 { x: 3.42, y: 2.35, z: 1.77 });
+ * assert_eq!((gold.fresnel, gold.conductor_k.x), (WT_SURFACE_FRESNEL_CONDUCTOR, 3.42));
+ * ```
+ */
+struct WtMaterial wt_material_conductor(struct WtVec3 eta,
+                                        struct WtVec3 k);
+
+/**
+ * A constant background `color`.
+ *
+ * ```
+ * use whitted::capi::{wt_background_constant, WtVec3, WT_BACKGROUND_CONSTANT};
+ * let b = wt_background_constant(WtVec3 { x: 1.0, y: 0.0, z: 0.0 });
+ * assert_eq!((b.kind, b.color.x), (WT_BACKGROUND_CONSTANT, 1.0));
+ * ```
+ */
+struct WtBackground wt_background_constant(struct WtVec3 color);
+
+/**
+ * A vertical sky gradient from `horizon` (and below) to `zenith` along unit `up`:
+ * `lerp(horizon, zenith, max(0, d̂·up)^exponent)`.
+ *
+ * ```
+ * use whitted::capi::{wt_background_gradient, WtVec3, WT_BACKGROUND_GRADIENT};
+ * let v = |x, y, z| WtVec3 { x, y, z };
+ * let b = wt_background_gradient(v(1.0, 1.0, 1.0), v(0.2, 0.4, 1.0), v(0.0, 1.0, 0.0), 0.8);
+ * assert_eq!((b.kind, b.zenith.y, b.exponent), (WT_BACKGROUND_GRADIENT, 0.4, 0.8));
+ * ```
+ */
+struct WtBackground wt_background_gradient(struct WtVec3 horizon,
+                                           struct WtVec3 zenith,
+                                           struct WtVec3 up,
+                                           float exponent);
+
+/**
+ * The business card's sky `color·(1 − d̂·up)^exponent`.
+ *
+ * ```
+ * use whitted::capi::{wt_background_card, WtVec3, WT_BACKGROUND_CARD};
+ * let v = |x, y, z| WtVec3 { x, y, z };
+ * let b = wt_background_card(v(0.7, 0.6, 1.0), v(0.0, 0.0, 1.0), 4.0);
+ * assert_eq!((b.kind, b.exponent), (WT_BACKGROUND_CARD, 4.0));
+ * ```
+ */
+struct WtBackground wt_background_card(struct WtVec3 color,
+                                       struct WtVec3 up,
+                                       float exponent);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -13,12 +13,20 @@
 //! assert_eq!(v.to_str(), Ok(env!("CARGO_PKG_VERSION")));
 //! ```
 
+mod bvh;
 mod geometry;
 mod optics;
+mod status;
+mod trace;
+mod trace_types;
 mod types;
 
+pub use bvh::*;
 pub use geometry::*;
 pub use optics::*;
+pub use status::*;
+pub use trace::*;
+pub use trace_types::*;
 pub use types::*;
 
 /// The crate version as a static NUL-terminated string, e.g. "0.1.0"; never NULL, never
