@@ -17,13 +17,22 @@ pub struct Camera {
 }
 
 impl Camera {
-    /// The camera of the issue for obvhs's kitchen (the view of obvhs's own example), or one
-    /// framing the bounds from the front-right-above for any other mesh.
+    /// The camera of the issue for obvhs's kitchen (the view of obvhs's own example), one
+    /// inside Sponza's atrium, or one framing the bounds from the front-right-above for any
+    /// other mesh.
     pub fn framing(name: &str, lo: Vec3, hi: Vec3) -> Self {
         if name.contains("kitchen") {
             return Self {
                 eye: Vec3::new(3.0, 1.5, 1.4),
                 target: Vec3::new(-3.94, 1.5, -1.73),
+                fov_y_deg: 60.0,
+            };
+        }
+        if name.contains("sponza") {
+            // Inside the atrium of Dabrovic's Sponza (x is its long axis), looking down it.
+            return Self {
+                eye: Vec3::new(13.0, 3.0, 0.5),
+                target: Vec3::new(-13.0, 5.0, -0.5),
                 fov_y_deg: 60.0,
             };
         }
