@@ -38,3 +38,26 @@ pub fn encode_srgb8(linear: &[f32], out: &mut [u8]) -> usize {
     }
     n
 }
+
+/// Encodes linear values to bytes by a linear exposure, `⌊offset + gain·x⌋` clamped to
+/// `[0, 255]` (NaN maps to 0), `out.len()` values as [`encode_srgb8`]. This is the business
+/// card's display transform: it truncates `13 + 3.5·Σ samples` to a byte, i.e. `offset = 13`,
+/// `gain = 3.5·64` for the mean of its 64 samples. Returns how many bytes were written.
+///
+/// ```
+/// use whitted::trace::encode_linear8;
+/// let mut px = [0u8; 4];
+/// assert_eq!(encode_linear8(&[0.0, 0.5, 2.0, f32::NAN], 224.0, 13.0, &mut px), 4);
+/// assert_eq!(px, [13, 125, 255, 0]); // 13 + 112 = 125; 461 clamps to 255
+/// ```
+pub fn encode_linear8(linear: &[f32], gain: f32, offset: f32, out: &mut [u8]) -> usize {
+    let mut n = 0;
+    for (o, &c) in out.iter_mut().zip(linear) {
+        // `max`/`min` map NaN to 0; the cast truncates towards zero.
+        #[allow(clippy::manual_clamp)]
+        let e = (offset + gain * c).max(0.0).min(255.0);
+        *o = e as u8;
+        n += 1;
+    }
+    n
+}

@@ -5,7 +5,8 @@ use super::media::MediumStack;
 use super::options::{Termination, MAX_DEPTH};
 use super::shade::{local, spawn};
 use super::{
-    Material, PreparedScene, SurfaceFresnel, TraceError, TraceOptions, TraceStats, NO_MEDIUM,
+    Material, PreparedScene, Sampler, SurfaceFresnel, TraceError, TraceOptions, TraceStats,
+    NO_MEDIUM,
 };
 use crate::{optics, Ray, Vec3};
 
@@ -47,10 +48,70 @@ const TREE_STACK: usize = MAX_DEPTH as usize + 2;
 /// assert_eq!(c, Vec3::new(0.1, 0.2, 0.3));
 /// assert_eq!(stats.camera_rays, 1);
 /// ```
+///
+/// Area lights draw their points from the sampler of seed 0: `trace` is
+/// [`trace_seeded`] with `seed = 0`.
 pub fn trace(
     ps: &PreparedScene<'_>,
     ray: &Ray,
     opts: &TraceOptions,
+    stats: &mut TraceStats,
+) -> Result<Vec3, TraceError> {
+    trace_seeded(ps, ray, opts, 0, stats)
+}
+
+/// [`trace`] with the area lights' points drawn from `Sampler::new(seed, 0)`: the same seed
+/// gives the same bits; different seeds give independent samples of the soft shadows. A scene
+/// without area lights gives the same result for every seed.
+///
+/// ```
+/// use whitted::trace::{trace_seeded, AreaLight, Material, Plane, Scene, TraceOptions, TraceStats};
+/// use whitted::{Ray, Vec3};
+/// let planes = [Plane { normal: Vec3::Z, offset: 0.0 }];
+/// let mats = [Material::diffuse(Vec3::ONE)];
+/// // A 1×1 light 1 above the floor, drawn anew per trace.
+/// let lights = [AreaLight { corner: Vec3::new(-0.5, -0.5, 1.0), edge_u: Vec3::X,
+///                           edge_v: Vec3::Y, intensity: Vec3::ONE }];
+/// let scene = Scene { planes: &planes, plane_materials: &[0], materials: &mats,
+///                     area_lights: &lights, ..Scene::default() }.prepare().unwrap();
+/// let ray = Ray::new(Vec3::new(0.0, 0.0, 2.0), -Vec3::Z);
+/// let o = TraceOptions::default();
+/// let c = |seed| trace_seeded(&scene, &ray, &o, seed, &mut TraceStats::default()).unwrap();
+/// assert_eq!(c(1), c(1));
+/// assert_ne!(c(1), c(2));
+/// // cos θ of the drawn point ∈ [1/sqrt(1.5), 1] (the light's corners are farthest).
+/// assert!(c(3).x >= 1.0 / 1.5f32.sqrt() && c(3).x <= 1.0);
+/// ```
+pub fn trace_seeded(
+    ps: &PreparedScene<'_>,
+    ray: &Ray,
+    opts: &TraceOptions,
+    seed: u64,
+    stats: &mut TraceStats,
+) -> Result<Vec3, TraceError> {
+    trace_sampled(ps, ray, opts, &mut Sampler::new(seed, 0), stats)
+}
+
+/// [`trace`] drawing the area lights' points from the caller's `sampler` (which advances by
+/// two numbers per area light per shaded hit): a pixel's lens, jitter and light samples can
+/// share one stream.
+///
+/// ```
+/// use whitted::trace::{trace_sampled, Background, Sampler, Scene, TraceOptions, TraceStats};
+/// use whitted::{Ray, Vec3};
+/// let scene = Scene { background: Background::constant(Vec3::ONE), ..Scene::default() };
+/// let ps = scene.prepare().unwrap();
+/// let mut s = Sampler::new(9, 0);
+/// let c = trace_sampled(&ps, &Ray::new(Vec3::ZERO, Vec3::X), &TraceOptions::default(), &mut s,
+///                       &mut TraceStats::default()).unwrap();
+/// assert_eq!(c, Vec3::ONE);
+/// assert_eq!(s.next_f32(), Sampler::new(9, 0).next_f32()); // no area light drew from it
+/// ```
+pub fn trace_sampled(
+    ps: &PreparedScene<'_>,
+    ray: &Ray,
+    opts: &TraceOptions,
+    sampler: &mut Sampler,
     stats: &mut TraceStats,
 ) -> Result<Vec3, TraceError> {
     if opts.max_depth > MAX_DEPTH {
@@ -62,10 +123,14 @@ pub fn trace(
     let f = ps.features;
     // Model only what the scene requires: each combination is its own monomorphised loop.
     match (f.reflection || f.transmission, f.transmission, f.absorption) {
-        (false, _, _) => trace_tree::<false, false, false, 1>(ps, ray, opts, stats),
-        (true, false, _) => trace_tree::<true, false, false, 1>(ps, ray, opts, stats),
-        (true, true, false) => trace_tree::<true, true, false, TREE_STACK>(ps, ray, opts, stats),
-        (true, true, true) => trace_tree::<true, true, true, TREE_STACK>(ps, ray, opts, stats),
+        (false, _, _) => trace_tree::<false, false, false, 1>(ps, ray, opts, sampler, stats),
+        (true, false, _) => trace_tree::<true, false, false, 1>(ps, ray, opts, sampler, stats),
+        (true, true, false) => {
+            trace_tree::<true, true, false, TREE_STACK>(ps, ray, opts, sampler, stats)
+        }
+        (true, true, true) => {
+            trace_tree::<true, true, true, TREE_STACK>(ps, ray, opts, sampler, stats)
+        }
     }
 }
 
@@ -145,6 +210,7 @@ fn trace_tree<const REFLECT: bool, const TRANSMIT: bool, const ABSORB: bool, con
     ps: &PreparedScene<'_>,
     camera_ray: &Ray,
     opts: &TraceOptions,
+    sampler: &mut Sampler,
     stats: &mut TraceStats,
 ) -> Result<Vec3, TraceError> {
     let mut media = MediumStack::EMPTY;
@@ -197,8 +263,9 @@ fn trace_tree<const REFLECT: bool, const TRANSMIT: bool, const ABSORB: bool, con
         let mat = ps.material(sh.material);
         let n = sh.hit.normal;
         let n_f = if d.dot(n) < 0.0 { n } else { -n };
+        let here = sh.hit.point;
         color +=
-            w * local::<TRANSMIT, ABSORB>(ps, opts, mat, sh.hit.point, n_f, d, &p.media, stats)?;
+            w * local::<TRANSMIT, ABSORB>(ps, opts, mat, here, n_f, d, &p.media, sampler, stats)?;
         if !REFLECT || !mat.reflects() {
             continue;
         }

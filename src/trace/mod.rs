@@ -25,21 +25,25 @@ mod media;
 mod options;
 #[cfg(feature = "obvhs")]
 mod owned;
+mod sampler;
 mod scene;
 mod shade;
 mod stats;
 
 pub use background::{Background, BackgroundKind};
-pub use camera::{render_rows, Camera};
-pub use encode::{encode_srgb8, srgb_encode};
+pub use camera::{render_rows, render_rows_sampled, Aperture, Camera, Sampling, ThinLens};
+pub use encode::{encode_linear8, encode_srgb8, srgb_encode};
 pub use error::TraceError;
-pub use integrator::trace;
+pub use integrator::{trace, trace_sampled, trace_seeded};
 pub use material::{Checker, Material, SurfaceFresnel};
 pub use media::MAX_NESTED_MEDIA;
 pub use options::{AmbientMode, SelfOcclusion, Termination, TraceOptions, MAX_DEPTH};
 #[cfg(feature = "obvhs")]
 pub use owned::OwnedScene;
+pub use sampler::Sampler;
 #[cfg(feature = "obvhs")]
 pub use scene::build_scene_bvh;
-pub use scene::{Features, Light, Plane, PreparedScene, Scene, Sphere, Triangle, NO_MEDIUM};
+pub use scene::{
+    AreaLight, Features, Light, Plane, PreparedScene, Scene, Sphere, Triangle, NO_MEDIUM,
+};
 pub use stats::TraceStats;

@@ -1,7 +1,8 @@
 //! Host side (feature `obvhs`): a scene that owns its data and its obvhs-built BVH.
 
 use super::{
-    build_scene_bvh, Background, Light, Material, Plane, Scene, Sphere, Triangle, NO_MEDIUM,
+    build_scene_bvh, AreaLight, Background, Light, Material, Plane, Scene, Sphere, Triangle,
+    NO_MEDIUM,
 };
 use crate::bvh::{BuildQuality, OwnedBvh};
 use glam::Vec3;
@@ -37,6 +38,8 @@ pub struct OwnedScene {
     pub materials: Vec<Material>,
     /// Lights.
     pub lights: Vec<Light>,
+    /// Jittered (area) lights.
+    pub area_lights: Vec<AreaLight>,
     /// `I_ambient`.
     pub ambient: Vec3,
     /// Background.
@@ -59,6 +62,7 @@ impl Default for OwnedScene {
             plane_materials: Vec::new(),
             materials: Vec::new(),
             lights: Vec::new(),
+            area_lights: Vec::new(),
             ambient: Vec3::ZERO,
             background: Background::default(),
             camera_medium: NO_MEDIUM,
@@ -167,6 +171,7 @@ impl OwnedScene {
             plane_materials: &self.plane_materials,
             materials: &self.materials,
             lights: &self.lights,
+            area_lights: &self.area_lights,
             ambient: self.ambient,
             background: self.background,
             environment: None,

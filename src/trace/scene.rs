@@ -71,6 +71,66 @@ pub struct Light {
     pub intensity: Vec3,
 }
 
+/// A jittered light: a point light of intensity `I` whose position is drawn anew, uniformly on
+/// the parallelogram `corner + u·edge_u + v·edge_v` (`u, v ∈ [0, 1)`), for every shadow ray.
+/// Each shading point sees one point light (`V·I·max(0, cos θ)`, no fall-off, as in the seed);
+/// averaged over many samples this is the mean of point lights over the parallelogram, whose
+/// partial visibility makes soft shadows (the business card's light in `(9..10, 9..10, 16)`).
+/// Zero edges make it a point light that costs one sample per shading point.
+///
+/// ```
+/// use whitted::{trace::AreaLight, Vec3};
+/// let l = AreaLight {
+///     corner: Vec3::new(9.0, 9.0, 16.0),
+///     edge_u: Vec3::X,
+///     edge_v: Vec3::Y,
+///     intensity: Vec3::ONE,
+/// };
+/// assert_eq!(l.point(0.5, 0.25), Vec3::new(9.5, 9.25, 16.0));
+/// assert!(l.is_valid());
+/// ```
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AreaLight {
+    /// One corner of the parallelogram.
+    pub corner: Vec3,
+    /// First edge.
+    pub edge_u: Vec3,
+    /// Second edge.
+    pub edge_v: Vec3,
+    /// Intensity `I_light` per channel of each drawn point light.
+    pub intensity: Vec3,
+}
+
+impl AreaLight {
+    /// The point at parameters `(u, v)`: `corner + u·edge_u + v·edge_v`.
+    ///
+    /// ```
+    /// # use whitted::{trace::AreaLight, Vec3};
+    /// let l = AreaLight { corner: Vec3::ZERO, edge_u: Vec3::X, edge_v: Vec3::Z, intensity: Vec3::ONE };
+    /// assert_eq!(l.point(1.0, 1.0), Vec3::new(1.0, 0.0, 1.0));
+    /// ```
+    #[inline]
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+    pub fn point(&self, u: f32, v: f32) -> Vec3 {
+        self.corner + self.edge_u * u + self.edge_v * v
+    }
+
+    /// True when every field is finite.
+    ///
+    /// ```
+    /// # use whitted::{trace::AreaLight, Vec3};
+    /// let l = AreaLight { edge_u: Vec3::splat(f32::NAN), ..AreaLight::default() };
+    /// assert!(!l.is_valid());
+    /// ```
+    pub fn is_valid(&self) -> bool {
+        self.corner.is_finite()
+            && self.edge_u.is_finite()
+            && self.edge_v.is_finite()
+            && self.intensity.is_finite()
+    }
+}
+
 /// What a scene holds, derived once by [`Scene::prepare`]; the trace is specialised on it.
 ///
 /// ```
@@ -134,6 +194,10 @@ pub struct Scene<'a> {
     pub materials: &'a [Material],
     /// Point lights.
     pub lights: &'a [Light],
+    /// Jittered (area) lights: one point drawn per shadow ray from the trace's [`Sampler`].
+    ///
+    /// [`Sampler`]: super::Sampler
+    pub area_lights: &'a [AreaLight],
     /// `I_ambient` per channel.
     pub ambient: Vec3,
     /// What rays leaving the scene see.
@@ -156,6 +220,7 @@ impl Default for Scene<'_> {
             plane_materials: &[],
             materials: &[],
             lights: &[],
+            area_lights: &[],
             ambient: Vec3::ZERO,
             background: Background::default(),
             environment: None,
@@ -190,6 +255,7 @@ impl<'a> Scene<'a> {
                 .lights
                 .iter()
                 .all(|l| l.position.is_finite() && l.intensity.is_finite())
+            || !self.area_lights.iter().all(AreaLight::is_valid)
             || !self
                 .planes
                 .iter()
@@ -198,7 +264,7 @@ impl<'a> Scene<'a> {
             return Err(TraceError::InvalidParameter);
         }
         let mut features = Features {
-            lights: !self.lights.is_empty(),
+            lights: !self.lights.is_empty() || !self.area_lights.is_empty(),
             ..Features::default()
         };
         let used = self

@@ -3,7 +3,7 @@
 use super::intersect::{occluded, transmittance};
 use super::media::MediumStack;
 use super::options::{AmbientMode, SelfOcclusion};
-use super::{Material, PreparedScene, TraceError, TraceOptions, TraceStats};
+use super::{Material, PreparedScene, Sampler, TraceError, TraceOptions, TraceStats};
 use crate::{offset_along_normal, offset_ray_origin, optics, Ray, Vec3};
 
 /// A secondary ray leaving `p` on the side `n_side` points to, along `dir`, over `(0, t_max)`
@@ -48,7 +48,8 @@ fn shadow_ray(p: Vec3, n_f: Vec3, light: Vec3, opts: &TraceOptions) -> Ray {
 
 /// `albedo·(k_d·L_diffuse + k_a·L_ambient) + k_s·L_highlight` at `p` with facing normal `n_f`,
 /// seen along unit `d`. `L_diffuse = Σ V·I·max(0, cos θ)`, `L_ambient = I_a·Π(1 − V)` (or
-/// `I_a` with [`AmbientMode::Always`]), `L_highlight = Σ V·I·max(0, r·l)^shininess`.
+/// `I_a` with [`AmbientMode::Always`]), `L_highlight = Σ V·I·max(0, r·l)^shininess`, the sums
+/// over the point lights and then over one point per area light drawn from `sampler`.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn local<const TRANSMIT: bool, const ABSORB: bool>(
@@ -59,6 +60,7 @@ pub(crate) fn local<const TRANSMIT: bool, const ABSORB: bool>(
     n_f: Vec3,
     d: Vec3,
     media: &MediumStack,
+    sampler: &mut Sampler,
     stats: &mut TraceStats,
 ) -> Result<Vec3, TraceError> {
     let s = &ps.scene;
@@ -77,13 +79,19 @@ pub(crate) fn local<const TRANSMIT: bool, const ABSORB: bool>(
         } else {
             Vec3::ZERO
         };
-        for light in s.lights {
-            let l = (light.position - p).normalize_or_zero();
+        // Point lights, then one drawn point per area light: the same terms for both.
+        let drawn = s.area_lights.iter().map(|a| {
+            let (u, v) = sampler.next_2d();
+            (a.point(u, v), a.intensity)
+        });
+        let points = s.lights.iter().map(|l| (l.position, l.intensity));
+        for (position, intensity) in points.chain(drawn) {
+            let l = (position - p).normalize_or_zero();
             let cos = n_f.dot(l);
             if cos <= 0.0 {
                 continue; // the light is behind the surface: V = 0
             }
-            let ray = shadow_ray(p, n_f, light.position, opts);
+            let ray = shadow_ray(p, n_f, position, opts);
             stats.shadow_rays += 1;
             let v = if TRANSMIT {
                 transmittance::<ABSORB>(ps, &ray, opts, open_sigma)?
@@ -92,9 +100,9 @@ pub(crate) fn local<const TRANSMIT: bool, const ABSORB: bool>(
             } else {
                 Vec3::ONE
             };
-            diffuse += v * light.intensity * cos;
+            diffuse += v * intensity * cos;
             if mat.k_s > 0.0 {
-                highlight += v * light.intensity * libm::powf(r.dot(l).max(0.0), mat.shininess);
+                highlight += v * intensity * libm::powf(r.dot(l).max(0.0), mat.shininess);
             }
             unlit *= Vec3::ONE - v;
         }
