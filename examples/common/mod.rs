@@ -103,3 +103,59 @@ pub fn report(name: &str, r: &Rendered) {
         s.max_depth, s.depth_cutoffs, s.weight_cutoffs, s.media_overflows
     );
 }
+
+/// Renders `sampling.samples_per_pixel` rays per pixel through a thin lens, row by row on all
+/// of rayon's threads, showing progress on stderr (pixel streams are seeded per pixel, so the
+/// image does not depend on the thread count).
+pub fn render_sampled(
+    ps: &PreparedScene<'_>,
+    lens: &whitted::trace::ThinLens,
+    opts: &TraceOptions,
+    sampling: whitted::trace::Sampling,
+    width: u32,
+    height: u32,
+) -> Rendered {
+    let start = Instant::now();
+    let bar = ProgressBar::new(height as u64).with_style(
+        ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} rows, {elapsed} elapsed, eta {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message("rendering");
+    let mut rgb = vec![0.0f32; 3 * width as usize * height as usize];
+    let stats = rgb
+        .par_chunks_mut(3 * width as usize)
+        .enumerate()
+        .progress_with(bar.clone())
+        .map(|(y, row)| {
+            let mut s = TraceStats::default();
+            whitted::trace::render_rows_sampled(
+                ps,
+                lens,
+                opts,
+                sampling,
+                width,
+                height,
+                y as u32,
+                y as u32 + 1,
+                row,
+                &mut s,
+            )
+            .expect("render");
+            s
+        })
+        .reduce(TraceStats::default, |mut a, b| {
+            a.merge(&b);
+            a
+        });
+    bar.finish_and_clear();
+    Rendered {
+        width,
+        height,
+        rgb,
+        stats,
+        seconds: start.elapsed().as_secs_f64(),
+    }
+}

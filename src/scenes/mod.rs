@@ -1,8 +1,13 @@
 //! Ready-made scenes (feature `obvhs`): the demos, benchmarks and cross-language tests render
 //! these, so that every program shows the same picture from the same numbers.
 
+mod business_card;
 mod whitted1980;
 
+pub use business_card::{
+    business_card, BusinessCard, BUSINESS_CARD_EXPOSURE, BUSINESS_CARD_ROWS, BUSINESS_CARD_SIZE,
+    BUSINESS_CARD_SPP,
+};
 pub use whitted1980::{whitted_1980, WHITTED_1980_SIZE};
 
 use crate::trace::{Camera, OwnedScene, TraceOptions};
