@@ -19,7 +19,7 @@
 //! the thickness, and so does the colour of the attenuated shadow each casts toward the camera.
 //!
 //! ```sh
-//! cargo run --release --example beer -- --width 234 --out beer.png
+//! cargo run --release --example beer -- --width 234 --out docs/images/beer.png
 //! ```
 
 mod common;

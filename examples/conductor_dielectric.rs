@@ -15,7 +15,7 @@
 //! sweeps the whole range of angles across its own surface.
 //!
 //! ```sh
-//! cargo run --release --example conductor_dielectric -- --width 236 --out conductor_dielectric.png
+//! cargo run --release --example conductor_dielectric -- --width 234 --out docs/images/conductor_dielectric.png
 //! ```
 
 mod common;

@@ -18,7 +18,7 @@
 //! exact Fresnel and `k_t = 0`) with a book standing on it, seen from overhead to grazing.
 //!
 //! ```sh
-//! cargo run --release --example fresnel -- --width 234 --out fresnel.png
+//! cargo run --release --example fresnel -- --width 234 --out docs/images/fresnel.png
 //! ```
 
 mod common;

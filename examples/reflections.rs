@@ -7,7 +7,7 @@
 //! left and large on the right, `k_d` and `k_a` unchanged, so the right panel is brighter.
 //!
 //! ```sh
-//! cargo run --release --example reflections -- --width 240 --height 180 --out reflections.png
+//! cargo run --release --example reflections -- --width 234 --height 176 --out docs/images/reflections.png
 //! ```
 
 mod common;
@@ -96,8 +96,8 @@ fn scene(k_r: f32) -> OwnedScene {
 fn main() {
     let args: Args = argh::from_env();
     let camera = Camera::look_at(
-        Vec3::new(0.0, 1.6, 4.2),
-        Vec3::new(0.0, 0.45, 0.0),
+        Vec3::new(0.0, 2.3, 4.0),
+        Vec3::new(0.0, 0.35, 0.0),
         Vec3::Y,
         40.0,
         args.width as f32 / args.height as f32,

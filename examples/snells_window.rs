@@ -13,7 +13,7 @@
 //! prediction.
 //!
 //! ```sh
-//! cargo run --release --example snells_window -- --size 300 --out snells_window.png
+//! cargo run --release --example snells_window -- --size 300 --out docs/images/snells_window.png
 //! ```
 
 mod common;

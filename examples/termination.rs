@@ -18,7 +18,7 @@
 //! guess's mean error against the reference and the histogram of depths.
 //!
 //! ```sh
-//! cargo run --release --example termination -- --width 236 --out termination.png
+//! cargo run --release --example termination -- --width 176 --out docs/images/termination.png
 //! ```
 
 mod common;
@@ -64,7 +64,7 @@ fn scene(bubbles: usize, seed: u64) -> OwnedScene {
     let mut floor = matte(Vec3::splat(0.85), 0.8, 0.4);
     floor.checker = Checker {
         color: Vec3::new(0.7, 0.2, 0.15),
-        scale: 1.0,
+        scale: 0.5,
         u: Vec3::X,
         v: Vec3::Z,
     };

@@ -14,7 +14,7 @@
 //! (`θc` = 38.7°, all reflected).
 //!
 //! ```sh
-//! cargo run --release --example tir -- --width 154 --out tir.png
+//! cargo run --release --example tir -- --width 154 --out docs/images/tir.png
 //! ```
 
 mod common;

@@ -41,19 +41,15 @@ pub fn downsample(big: &Rendered, ss: u32) -> Rendered {
     let scale = 1.0 / (ss * ss) as f32;
     for y in 0..height {
         for x in 0..width {
-            let mut sum = [0.0f32; 3];
+            let mut sum = Vec3::ZERO;
             for dy in 0..ss {
                 for dx in 0..ss {
                     let i = 3 * ((y * ss + dy) * big.width + x * ss + dx) as usize;
-                    for c in 0..3 {
-                        sum[c] += big.rgb[i + c];
-                    }
+                    sum += Vec3::from_slice(&big.rgb[i..i + 3]);
                 }
             }
             let o = 3 * (y * width + x) as usize;
-            for c in 0..3 {
-                rgb[o + c] = sum[c] * scale;
-            }
+            rgb[o..o + 3].copy_from_slice(&(sum * scale).to_array());
         }
     }
     Rendered {
