@@ -262,6 +262,7 @@ pub extern "C" fn wt_scene_empty() -> WtScene {
 /// assert_eq!(unsafe { wt_scene_prepare(std::ptr::null(), &mut p) }, WT_STATUS_NULL_POINTER);
 /// ```
 #[no_mangle]
+#[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub unsafe extern "C" fn wt_scene_prepare(
     scene: *const WtScene,
     out: *mut WtPreparedScene,
@@ -318,6 +319,8 @@ pub unsafe extern "C" fn wt_scene_prepare(
 /// assert_eq!(unsafe { wt_trace(&p, &ray, &o, &mut c, std::ptr::null_mut()) }, WT_STATUS_DEPTH_OVER_MAXIMUM);
 /// ```
 #[no_mangle]
+// No `no_panic` proof: it covers the Rust trace, which the proof build cannot show
+// panic-free (the kernel's `trace` carries no such attribute either).
 pub unsafe extern "C" fn wt_trace(
     scene: *const WtPreparedScene,
     ray: *const WtRay,
@@ -385,6 +388,8 @@ pub unsafe extern "C" fn wt_trace(
 /// assert_eq!(small, WT_STATUS_BAD_BUFFER);
 /// ```
 #[no_mangle]
+// No `no_panic` proof: it covers the Rust trace, which the proof build cannot show
+// panic-free (the kernel's `trace` carries no such attribute either).
 #[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn wt_render_rows(
     scene: *const WtPreparedScene,
@@ -617,4 +622,102 @@ pub extern "C" fn wt_background_gradient(
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub extern "C" fn wt_background_card(color: WtVec3, up: WtVec3, exponent: f32) -> WtBackground {
     Background::card(color.into(), up.into(), exponent).into()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::bvh::wt_bvh_validate;
+    use super::super::status::{wt_status_str, WT_STATUS_OK};
+    use super::*;
+    use core::hint::black_box;
+
+    /// Calls every no-panic-annotated function of the trace's C layer on opaque input, so that
+    /// the `--cfg whitted_no_panic` build has to prove them, and checks what they return.
+    #[test]
+    fn annotated_functions_run_on_opaque_input() {
+        let v = |x: f32, y: f32, z: f32| WtVec3 {
+            x: black_box(x),
+            y: black_box(y),
+            z: black_box(z),
+        };
+        let mut materials = [
+            wt_material_diffuse(v(0.8, 0.8, 0.8)),
+            wt_material_mirror(black_box(0.9)),
+            wt_material_glass(black_box(1.5)),
+            wt_material_conductor(v(0.2, 0.9, 1.1), v(3.9, 2.4, 2.3)),
+        ];
+        materials[0].checker.scale = black_box(1.0);
+        let backgrounds = [
+            wt_background_constant(v(0.1, 0.2, 0.3)),
+            wt_background_gradient(v(1.0, 1.0, 1.0), v(0.2, 0.4, 1.0), v(0.0, 1.0, 0.0), 0.8),
+            wt_background_card(v(0.7, 0.6, 1.0), v(0.0, 0.0, 1.0), 4.0),
+        ];
+        let mut options = WtTraceOptions::default();
+        // SAFETY: a valid, writable struct.
+        unsafe { wt_trace_options_default(black_box(&mut options)) };
+        let camera = wt_camera_look_at(
+            v(0.0, 1.0, 3.0),
+            v(0.0, 1.0, 0.0),
+            v(0.0, 1.0, 0.0),
+            black_box(60.0),
+            black_box(1.0),
+        );
+        let planes = [super::super::trace_types::WtPlane {
+            normal: v(0.0, 1.0, 0.0),
+            offset: 0.0,
+        }];
+        let plane_materials = [black_box(0u32)];
+        let mut scene = wt_scene_empty();
+        scene.planes = planes.as_ptr();
+        scene.plane_materials = plane_materials.as_ptr();
+        scene.plane_count = black_box(1);
+        scene.materials = materials.as_ptr();
+        scene.material_count = black_box(materials.len());
+        scene.background = backgrounds[black_box(1)];
+        let mut prepared = WtPreparedScene::default();
+        // SAFETY: valid pointers to live arrays throughout.
+        unsafe {
+            assert_eq!(
+                wt_scene_prepare(black_box(&scene), &mut prepared),
+                WT_STATUS_OK
+            );
+            assert!(prepared.features.textures && !prepared.features.lights);
+            let mut rgb = [0.0f32; 3 * 2 * 2];
+            let mut stats = WtTraceStats::default();
+            let s = wt_render_rows(
+                &prepared,
+                &camera,
+                &options,
+                2,
+                black_box(2),
+                0,
+                2,
+                rgb.as_mut_ptr(),
+                rgb.len(),
+                &mut stats,
+            );
+            assert_eq!((s, stats.camera_rays), (WT_STATUS_OK, 4));
+            // The two top pixels see the blue sky; the two bottom ones the floor, black
+            // without lights or ambient.
+            assert!(rgb[2] > rgb[0] && rgb[5] > rgb[3] && rgb[0] > 0.0);
+            assert_eq!(&rgb[6..], &[0.0; 6]);
+            let ray = WtRay {
+                origin: camera.origin,
+                dir: camera.forward,
+                t_min: 0.0,
+                t_max: f32::INFINITY,
+            };
+            let mut c = WtVec3::default();
+            let s = wt_trace(&prepared, &ray, &options, &mut c, core::ptr::null_mut());
+            assert_eq!(s, WT_STATUS_OK);
+            assert_eq!(c, backgrounds[1].color); // along the horizon: the horizon colour
+            let mut px = [0u8; 12];
+            assert_eq!(wt_encode_srgb8(rgb.as_ptr(), 12, px.as_mut_ptr(), 12), 12);
+            assert_eq!(
+                wt_bvh_validate(core::ptr::null(), 0, core::ptr::null(), 0, 0),
+                0
+            );
+            assert!(!wt_status_str(black_box(3)).is_null());
+        }
+    }
 }
