@@ -121,3 +121,104 @@ fn the_c_scene_function_checks_its_arguments() {
     }
     assert_eq!(px.to_vec(), rust_render(1, 1).0);
 }
+
+/// A prepared scene shared by the render threads (the C ABI's structs hold raw pointers).
+struct Shared(whitted::capi::WtPreparedScene);
+// SAFETY: the arrays it points to are only read, and outlive the threads.
+unsafe impl Sync for Shared {}
+
+#[test]
+fn rows_rendered_on_threads_through_the_c_abi_are_the_rust_render() {
+    use whitted::capi::*;
+    let (w, h) = (96u32, 64u32);
+    let demo = whitted::scenes::whitted_1980(w, h);
+    let s = &demo.scene;
+    let bvh = s.bvh().expect("built").as_bvh();
+    let mut scene = wt_scene_empty();
+    scene.bvh_nodes = bvh.nodes.as_ptr().cast::<WtBvhNode>();
+    scene.bvh_node_count = bvh.nodes.len();
+    scene.bvh_primitive_indices = bvh.primitive_indices.as_ptr();
+    scene.bvh_primitive_index_count = bvh.primitive_indices.len();
+    scene.spheres = s.spheres.as_ptr().cast::<WtSphere>();
+    scene.sphere_materials = s.sphere_materials.as_ptr();
+    scene.sphere_count = s.spheres.len();
+    scene.planes = s.planes.as_ptr().cast::<WtPlane>();
+    scene.plane_materials = s.plane_materials.as_ptr();
+    scene.plane_count = s.planes.len();
+    let materials: Vec<WtMaterial> = s.materials.iter().map(|&m| m.into()).collect();
+    scene.materials = materials.as_ptr();
+    scene.material_count = materials.len();
+    let lights: Vec<WtLight> = s
+        .lights
+        .iter()
+        .map(|l| WtLight {
+            position: l.position.into(),
+            intensity: l.intensity.into(),
+        })
+        .collect();
+    scene.lights = lights.as_ptr();
+    scene.light_count = lights.len();
+    scene.ambient = s.ambient.into();
+    scene.background = s.background.into();
+    let mut prepared = WtPreparedScene::default();
+    // SAFETY: every array lives until the end of this test and is not written.
+    assert_eq!(
+        unsafe { wt_scene_prepare(&scene, &mut prepared) },
+        WT_STATUS_OK
+    );
+    let shared = Shared(prepared);
+    let camera = WtCamera::from(demo.camera);
+    let options = WtTraceOptions::from(demo.options);
+    let row = 3 * w as usize;
+    let mut linear = vec![0.0f32; row * h as usize];
+    let bands = 4usize;
+    let rows_per_band = (h as usize).div_ceil(bands);
+    let shared = &shared;
+    let stats: Vec<WtTraceStats> = std::thread::scope(|t| {
+        let handles: Vec<_> = linear
+            .chunks_mut(row * rows_per_band)
+            .enumerate()
+            .map(|(i, band)| {
+                t.spawn(move || {
+                    let y0 = (i * rows_per_band) as u32;
+                    let y1 = y0 + (band.len() / row) as u32;
+                    let mut st = WtTraceStats::default();
+                    // SAFETY: `band` holds exactly the rows y0..y1; the rest is read-only.
+                    let s = unsafe {
+                        wt_render_rows(
+                            &shared.0,
+                            &camera,
+                            &options,
+                            w,
+                            h,
+                            y0,
+                            y1,
+                            band.as_mut_ptr(),
+                            band.len(),
+                            &mut st,
+                        )
+                    };
+                    assert_eq!(s, WT_STATUS_OK);
+                    st
+                })
+            })
+            .collect();
+        handles.into_iter().map(|j| j.join().unwrap()).collect()
+    });
+    let mut rgb = vec![0u8; linear.len()];
+    // SAFETY: both buffers hold linear.len() elements.
+    let n = unsafe { wt_encode_srgb8(linear.as_ptr(), linear.len(), rgb.as_mut_ptr(), rgb.len()) };
+    assert_eq!(n, rgb.len());
+    let (rust, rust_stats) = rust_render(w, h);
+    assert!(
+        rgb == rust,
+        "threaded C-ABI render differs from the Rust render"
+    );
+    let camera_rays: u64 = stats.iter().map(|s| s.camera_rays).sum();
+    let shadow_rays: u64 = stats.iter().map(|s| s.shadow_rays).sum();
+    assert_eq!(
+        (camera_rays, shadow_rays),
+        (rust_stats.camera_rays, rust_stats.shadow_rays)
+    );
+    assert_eq!(stats.len(), bands);
+}
