@@ -65,8 +65,8 @@ impl Background {
     /// # use whitted::{trace::Background, Vec3};
     /// let b = Background::gradient(Vec3::ZERO, Vec3::ONE, Vec3::Y, 1.0);
     /// // 30° above the horizon: s = sin 30° = 0.5.
-/// let c = b.radiance(Vec3::new(0.75f32.sqrt(), 0.5, 0.0));
-/// assert!((c - Vec3::splat(0.5)).abs().max_element() < 1e-6);
+    /// let c = b.radiance(Vec3::new(0.75f32.sqrt(), 0.5, 0.0));
+    /// assert!((c - Vec3::splat(0.5)).abs().max_element() < 1e-6);
     /// ```
     pub const fn gradient(horizon: Vec3, zenith: Vec3, up: Vec3, exponent: f32) -> Self {
         Background {
