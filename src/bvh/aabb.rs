@@ -16,7 +16,7 @@ const GAMMA3: f32 = 3.0 * UNIT_ROUNDOFF / (1.0 - 3.0 * UNIT_ROUNDOFF);
 pub const SLAB_FAR_SCALE: f32 = 1.0 + 2.0 * GAMMA3;
 
 /// The same padding for negative distances (moves them toward +infinity).
-const SLAB_FAR_SCALE_NEG: f32 = 1.0 - 2.0 * GAMMA3;
+pub(super) const SLAB_FAR_SCALE_NEG: f32 = 1.0 - 2.0 * GAMMA3;
 
 /// Grows an upper bound `t` by 2γ(3) relative, toward +infinity (NaN stays NaN).
 #[inline(always)]

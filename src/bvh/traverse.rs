@@ -1,6 +1,7 @@
-use super::aabb::{inv_dir, pad_far, ray_aabb};
+use super::aabb::{inv_dir, pad_far, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 use super::node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
 use crate::{Hit, Ray};
+use glam::{BVec4A, Vec4};
 
 /// A borrowed binary BVH: obvhs's `Bvh2::nodes` and `Bvh2::primitive_indices`, not copied.
 ///
@@ -82,21 +83,11 @@ impl<'a> Bvh<'a> {
         if !ray.is_valid() {
             return Ok(false);
         }
-        let origin = ray.origin;
-        let inv = inv_dir(ray.dir);
-        let t_min = widen_min(ray.t_min);
+        let slab = SlabRay::new(ray);
         let mut t_max = ray.t_max;
-        let test = |node: &BvhNode, t_max: f32| -> Option<f32> {
-            ray_aabb(
-                origin,
-                inv,
-                t_min,
-                widen_max(t_max),
-                node.aabb_min(),
-                node.aabb_max(),
-            )
-        };
-        if test(root, t_max).is_none() {
+        // The far bound every box test and stack pop compares against; follows t_max.
+        let mut t_far = far_bound(t_max);
+        if slab.test(root, t_far).is_none() {
             return Ok(false);
         }
 
@@ -119,11 +110,12 @@ impl<'a> Bvh<'a> {
                         return Ok(true);
                     }
                 }
+                t_far = far_bound(t_max);
             } else {
                 let a = node.first_index as usize;
                 let b = a.checked_add(1).ok_or(BvhError::ChildOutOfRange)?;
                 let (node_a, node_b) = (self.child(a)?, self.child(b)?);
-                match (test(node_a, t_max), test(node_b, t_max)) {
+                match (slab.test(node_a, t_far), slab.test(node_b, t_far)) {
                     (Some(ta), Some(tb)) => {
                         // Visit the nearer child now, the farther one later (ties: first child).
                         let (near, far, t_far) = if tb < ta { (b, a, ta) } else { (a, b, tb) };
@@ -157,7 +149,7 @@ impl<'a> Bvh<'a> {
                 let Some(p) = stack.get(len) else {
                     return Ok(false);
                 };
-                if test_entry(p.t_entry, t_max) {
+                if p.t_entry <= t_far {
                     current = p.node as usize;
                     break;
                 }
@@ -284,9 +276,142 @@ fn widen_min(t: f32) -> f32 {
     }
 }
 
-/// True if a pending node that the ray enters at `t_entry` may still hold a hit before
-/// `t_max` (widened and padded exactly like the box tests).
+/// The far bound of the box tests for the current nearest hit `t_max`: widened by
+/// [`PRUNE_MARGIN`], then padded like a slab distance (the `t_max` that
+/// [`ray_aabb`](crate::bvh::ray_aabb) pads, computed once per change instead of per box).
 #[inline(always)]
-fn test_entry(t_entry: f32, t_max: f32) -> bool {
-    t_entry <= pad_far(widen_max(t_max))
+fn far_bound(t_max: f32) -> f32 {
+    pad_far(widen_max(t_max))
+}
+
+/// The per-ray part of [`ray_aabb`](crate::bvh::ray_aabb), laid out for 4-lane arithmetic
+/// (glam's `Vec4`: SSE2 on x86-64, NEON on aarch64, scalar elsewhere; the same IEEE
+/// operations in every case, so the same bits).
+#[derive(Clone, Copy)]
+struct SlabRay {
+    origin: Vec4,
+    inv: Vec4,
+    /// Lanes whose `1 / d` is negative: the entry plane is the box maximum there.
+    negative: BVec4A,
+    /// `t_min` widened by [`PRUNE_MARGIN`].
+    t_min: f32,
+}
+
+impl SlabRay {
+    #[inline(always)]
+    fn new(ray: &Ray) -> Self {
+        let inv = inv_dir(ray.dir);
+        Self {
+            origin: ray.origin.extend(0.0),
+            inv: inv.extend(1.0),
+            negative: BVec4A::new(
+                inv.x.is_sign_negative(),
+                inv.y.is_sign_negative(),
+                inv.z.is_sign_negative(),
+                false,
+            ),
+            t_min: widen_min(ray.t_min),
+        }
+    }
+
+    /// Exactly `ray_aabb(origin, inv, t_min, t_max, node.min, node.max)` for the `t_max`
+    /// whose padded bound is `t_far` ([`far_bound`]): the six slab distances are computed
+    /// lane-wise, then folded in ray_aabb's order with its comparisons (a NaN distance
+    /// constrains nothing); the pad lane is ignored.
+    #[inline(always)]
+    fn test(&self, node: &BvhNode, t_far: f32) -> Option<f32> {
+        let lo = Vec4::from_array(node.min);
+        let hi = Vec4::from_array(node.max);
+        let entry = Vec4::select(self.negative, hi, lo);
+        let exit = Vec4::select(self.negative, lo, hi);
+        let near = (entry - self.origin) * self.inv;
+        let far = (exit - self.origin) * self.inv;
+        // pad_far lane-wise: NaN fails the comparison and stays NaN, as in the scalar form.
+        let far = Vec4::select(
+            far.cmpgt(Vec4::ZERO),
+            far * SLAB_FAR_SCALE,
+            far * SLAB_FAR_SCALE_NEG,
+        );
+        let mut t0 = self.t_min;
+        let mut t1 = t_far;
+        for (n, f) in [(near.x, far.x), (near.y, far.y), (near.z, far.z)] {
+            if n > t0 {
+                t0 = n;
+            }
+            if f < t1 {
+                t1 = f;
+            }
+        }
+        if t0 <= t1 {
+            Some(t0)
+        } else {
+            None
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bvh::ray_aabb;
+    use glam::Vec3;
+
+    /// The lane-wise box test returns the same bits as `ray_aabb` on every combination of
+    /// special values (±0, ±inf, NaN, huge, tiny), including NaN box corners and pad lanes.
+    #[test]
+    fn slab_ray_matches_ray_aabb_bit_for_bit() {
+        let values = [
+            f32::NEG_INFINITY,
+            -1e30,
+            -2.0,
+            -1.0,
+            -0.0,
+            0.0,
+            1e-30,
+            0.5,
+            1.0,
+            3.0,
+            1e30,
+            f32::INFINITY,
+            f32::NAN,
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut pick = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            values[(state % values.len() as u64) as usize]
+        };
+        let mut compared = 0;
+        for _ in 0..200_000 {
+            let v = |p: &mut dyn FnMut() -> f32| Vec3::new(p(), p(), p());
+            let (origin, dir) = (v(&mut pick), v(&mut pick));
+            let ray = Ray::segment(origin, dir, pick(), pick());
+            if !ray.is_valid() {
+                continue;
+            }
+            let (lo, hi) = (v(&mut pick), v(&mut pick));
+            let mut node = BvhNode::leaf(lo, hi, 0, 1);
+            node.min[3] = pick();
+            node.max[3] = pick();
+            let t_max = pick();
+            let slab = SlabRay::new(&ray);
+            let expected = ray_aabb(
+                origin,
+                inv_dir(dir),
+                widen_min(ray.t_min),
+                widen_max(t_max),
+                lo,
+                hi,
+            );
+            let got = slab.test(&node, far_bound(t_max));
+            assert_eq!(
+                got.map(f32::to_bits),
+                expected.map(f32::to_bits),
+                "{ray:?} {node:?} {t_max}"
+            );
+            compared += 1;
+        }
+        assert!(compared > 10_000, "{compared}");
+    }
 }
