@@ -6,7 +6,7 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::ray::RayHit;
 use whitted::bvh::Bvh;
 use whitted::trace::Triangle;
-use whitted::{ray_triangle, Ray};
+use whitted::{ray_triangle_pre, Ray, WatertightRay};
 
 /// The nearest hit of one ray: the original triangle id (`MISS` for none) and `t`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,7 +37,8 @@ pub trait Contender: Sync {
     fn thread_setup(&self) {}
 }
 
-/// whitted's kernel over obvhs's `Bvh2` nodes (zero-copy `Bvh` view), watertight triangles.
+/// whitted's kernel over obvhs's `Bvh2` nodes (zero-copy `Bvh` view), watertight triangles
+/// with the per-ray precomputation ([`WatertightRay`]) built once per ray.
 pub struct Whitted<'a> {
     pub bvh: Bvh<'a>,
     pub tris: &'a [Triangle],
@@ -50,9 +51,12 @@ impl Contender for Whitted<'_> {
 
     fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {
         for (ray, o) in rays.iter().zip(out) {
+            // The watertight test's per-ray shear, once per ray (ray_triangle would redo it
+            // per triangle; the results are the same bits).
+            let pre = WatertightRay::new(ray);
             let hit = self.bvh.closest_hit(ray, |id, r| {
                 let t = self.tris.get(id as usize)?;
-                ray_triangle(r, t.a, t.b, t.c)
+                ray_triangle_pre(&pre, r, t.a, t.b, t.c)
             });
             *o = match hit {
                 Ok(Some((prim, h))) => Nearest { prim, t: h.t },
@@ -63,12 +67,13 @@ impl Contender for Whitted<'_> {
 
     fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
         for (ray, o) in rays.iter().zip(out) {
+            let pre = WatertightRay::new(ray);
             *o = self
                 .bvh
                 .any_hit(ray, |id| {
                     self.tris
                         .get(id as usize)
-                        .is_some_and(|t| ray_triangle(ray, t.a, t.b, t.c).is_some())
+                        .is_some_and(|t| ray_triangle_pre(&pre, ray, t.a, t.b, t.c).is_some())
                 })
                 .unwrap_or(false);
         }

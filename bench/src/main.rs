@@ -49,6 +49,10 @@ struct Args {
     /// a ray set (default: never)
     #[argh(option)]
     max_mismatch_rate: Option<f64>,
+    /// time the single-thread runs by the thread's CPU time instead of wall time (steadier on
+    /// a machine busy with other work)
+    #[argh(switch)]
+    cpu_time: bool,
 }
 
 /// One row of `--json`.
@@ -118,17 +122,32 @@ fn mismatches(a: &Answers, b: &Answers) -> usize {
 /// Rays per batch handed to one rayon task.
 const CHUNK: usize = 256;
 
-/// Traces `rays` once with `c` on `threads` threads (1: this thread, else `pool`).
+/// CPU time consumed so far by the calling thread.
+fn thread_cpu_time() -> Duration {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through a valid pointer.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}
+
+/// Traces `rays` once with `c` on `threads` threads (1: this thread, else `pool`). Returns the
+/// wall time, the calling thread's CPU time, and the answers.
 fn run(
     c: &dyn Contender,
     kind: Kind,
     rays: &[Ray],
     pool: Option<&rayon::ThreadPool>,
-) -> (Duration, Answers) {
+) -> (Duration, Duration, Answers) {
     let start;
+    let cpu_start;
     let answers = match kind {
         Kind::Shadow => {
             let mut out = vec![false; rays.len()];
+            cpu_start = thread_cpu_time();
             start = Instant::now();
             match pool {
                 None => c.occluded(rays, &mut out),
@@ -146,6 +165,7 @@ fn run(
         _ => {
             let mut out = vec![Nearest::MISS; rays.len()];
             let coherent = kind == Kind::Primary;
+            cpu_start = thread_cpu_time();
             start = Instant::now();
             match pool {
                 None => c.closest(rays, &mut out, coherent),
@@ -161,7 +181,7 @@ fn run(
             Answers::Nearest(out)
         }
     };
-    (start.elapsed(), answers)
+    (start.elapsed(), thread_cpu_time() - cpu_start, answers)
 }
 
 /// Per contender: best single-thread time, best all-threads time, single-thread answers,
@@ -180,13 +200,14 @@ fn time_all(
     rays: &[Ray],
     threads: usize,
     reps: u32,
+    cpu_time: bool,
 ) -> Vec<Timing> {
     let mut timings: Vec<Option<Timing>> = contenders.iter().map(|_| None).collect();
     for _ in 0..reps.max(1) {
         for (c, slot) in contenders.iter().zip(&mut timings) {
             // Single thread: a fresh thread, so one contender's thread setup (Embree's FTZ/DAZ)
             // never reaches another's arithmetic.
-            let (d1, a1) = std::thread::scope(|s| {
+            let (wall, cpu, a1) = std::thread::scope(|s| {
                 s.spawn(|| {
                     c.thread_setup();
                     run(*c, kind, rays, None)
@@ -194,12 +215,14 @@ fn time_all(
                 .join()
                 .expect("single-thread run")
             });
+            let d1 = if cpu_time { cpu } else { wall };
             let (dn, an) = if threads > 1 {
                 let pool = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
                     .expect("thread pool");
-                run(*c, kind, rays, Some(&pool))
+                let (wall, _, an) = run(*c, kind, rays, Some(&pool));
+                (wall, an)
             } else {
                 (d1, a1.clone())
             };
@@ -310,7 +333,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         (Kind::Shadow, &shadow),
         (Kind::Diffuse, &diffuse),
     ] {
-        let timings = time_all(&contenders, kind, set, threads, args.reps);
+        let timings = time_all(&contenders, kind, set, threads, args.reps, args.cpu_time);
         let reference = &timings[0];
         for (c, t) in contenders.iter().zip(&timings) {
             let miss = mismatches(&reference.answers, &t.answers);
