@@ -1,7 +1,10 @@
 //! Scene queries: the nearest surface along a ray, and what a shadow ray lets through.
 
 use super::{PreparedScene, Scene, TraceError, TraceOptions};
-use crate::{optics, ray_plane, Hit, Ray, Vec3};
+use crate::{
+    optics, ray_plane, ray_triangle_fast, ray_triangle_pre, Hit, Ray, TriangleTest, Vec3,
+    WatertightRay,
+};
 
 use super::material::SurfaceFresnel;
 
@@ -12,16 +15,42 @@ pub(crate) struct SurfaceHit {
     pub(crate) material: u32,
 }
 
-/// Intersects BVH primitive `id` (triangles first, then spheres) with the selected tests.
-#[inline]
-fn intersect_primitive(s: &Scene<'_>, id: u32, ray: &Ray, opts: &TraceOptions) -> Option<Hit> {
-    let id = id as usize;
-    if let Some(t) = s.triangles.get(id) {
-        return opts.triangle_test.intersect(ray, t.a, t.b, t.c);
+/// Intersects BVH primitives by id (triangles first, then spheres) with the selected tests,
+/// the watertight test's per-ray shear set up once per query rather than once per triangle.
+struct Primitives<'s, 'a> {
+    s: &'s Scene<'a>,
+    opts: &'s TraceOptions,
+    pre: WatertightRay,
+}
+
+impl<'s, 'a> Primitives<'s, 'a> {
+    /// For queries along `ray`'s direction (any interval: the shear depends on `dir` only).
+    #[inline]
+    fn new(s: &'s Scene<'a>, opts: &'s TraceOptions, ray: &Ray) -> Self {
+        Primitives {
+            s,
+            opts,
+            pre: WatertightRay::new(ray),
+        }
     }
-    let sphere = s.spheres.get(id.wrapping_sub(s.triangles.len()))?;
-    opts.sphere_test
-        .intersect(ray, sphere.center, sphere.radius)
+
+    #[inline]
+    fn hit(&self, id: u32, ray: &Ray) -> Option<Hit> {
+        let id = id as usize;
+        if let Some(t) = self.s.triangles.get(id) {
+            return match self.opts.triangle_test {
+                TriangleTest::Watertight => ray_triangle_pre(&self.pre, ray, t.a, t.b, t.c),
+                TriangleTest::MollerTrumbore => ray_triangle_fast(ray, t.a, t.b, t.c),
+            };
+        }
+        let sphere = self
+            .s
+            .spheres
+            .get(id.wrapping_sub(self.s.triangles.len()))?;
+        self.opts
+            .sphere_test
+            .intersect(ray, sphere.center, sphere.radius)
+    }
 }
 
 /// Material index of BVH primitive `id` (validated by `prepare`).
@@ -45,9 +74,8 @@ pub(crate) fn closest_hit(
     opts: &TraceOptions,
 ) -> Result<Option<SurfaceHit>, TraceError> {
     let s = &ps.scene;
-    let found = s
-        .bvh
-        .closest_hit(ray, |id, r| intersect_primitive(s, id, r, opts))?;
+    let prims = Primitives::new(s, opts, ray);
+    let found = s.bvh.closest_hit(ray, |id, r| prims.hit(id, r))?;
     let mut best = found.map(|(id, hit)| SurfaceHit {
         hit,
         material: primitive_material(s, id),
@@ -78,8 +106,8 @@ pub(crate) fn occluded(
     {
         return Ok(true);
     }
-    Ok(s.bvh
-        .any_hit(ray, |id| intersect_primitive(s, id, ray, opts).is_some())?)
+    let prims = Primitives::new(s, opts, ray);
+    Ok(s.bvh.any_hit(ray, |id| prims.hit(id, ray).is_some())?)
 }
 
 /// Accumulates what a shadow segment lets through: a product of per-crossing transmittances
@@ -139,24 +167,23 @@ impl ShadowAccumulator {
 /// Visits every crossing of primitive `id` with the segment (both roots of a sphere).
 #[inline]
 fn for_each_crossing(
-    s: &Scene<'_>,
+    prims: &Primitives<'_, '_>,
     id: u32,
     ray: &Ray,
-    opts: &TraceOptions,
     mut f: impl FnMut(&Hit) -> bool,
 ) -> bool {
-    let Some(first) = intersect_primitive(s, id, ray, opts) else {
+    let Some(first) = prims.hit(id, ray) else {
         return true;
     };
     if !f(&first) {
         return false;
     }
-    if (id as usize) >= s.triangles.len() {
+    if (id as usize) >= prims.s.triangles.len() {
         let rest = Ray {
             t_min: first.t,
             ..*ray
         };
-        if let Some(second) = intersect_primitive(s, id, &rest, opts) {
+        if let Some(second) = prims.hit(id, &rest) {
             return f(&second);
         }
     }
@@ -185,9 +212,10 @@ pub(crate) fn transmittance<const ABSORB: bool>(
             }
         }
     }
+    let prims = Primitives::new(s, opts, ray);
     let blocked = s.bvh.any_hit(ray, |id| {
         let m = primitive_material(s, id);
-        !for_each_crossing(s, id, ray, opts, |hit| acc.cross(ps, m, ray.dir, hit))
+        !for_each_crossing(&prims, id, ray, |hit| acc.cross(ps, m, ray.dir, hit))
     })?;
     if blocked {
         return Ok(Vec3::ZERO);
