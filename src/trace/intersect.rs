@@ -2,8 +2,8 @@
 
 use super::{PreparedScene, Scene, TraceError, TraceOptions};
 use crate::{
-    optics, ray_plane, ray_triangle_fast, ray_triangle_pre, Hit, Ray, TriangleTest, Vec3,
-    WatertightRay,
+    optics, ray_plane, ray_triangle, ray_triangle_fast, ray_triangle_pre, Hit, Ray, TriangleTest,
+    Vec3, WatertightRay,
 };
 
 use super::material::SurfaceFresnel;
@@ -20,17 +20,19 @@ pub(crate) struct SurfaceHit {
 struct Primitives<'s, 'a> {
     s: &'s Scene<'a>,
     opts: &'s TraceOptions,
-    pre: WatertightRay,
+    /// The watertight shear, only when the scene has triangles and the test needs it.
+    pre: Option<WatertightRay>,
 }
 
 impl<'s, 'a> Primitives<'s, 'a> {
     /// For queries along `ray`'s direction (any interval: the shear depends on `dir` only).
     #[inline]
     fn new(s: &'s Scene<'a>, opts: &'s TraceOptions, ray: &Ray) -> Self {
+        let needs_pre = !s.triangles.is_empty() && opts.triangle_test == TriangleTest::Watertight;
         Primitives {
             s,
             opts,
-            pre: WatertightRay::new(ray),
+            pre: needs_pre.then(|| WatertightRay::new(ray)),
         }
     }
 
@@ -39,7 +41,10 @@ impl<'s, 'a> Primitives<'s, 'a> {
         let id = id as usize;
         if let Some(t) = self.s.triangles.get(id) {
             return match self.opts.triangle_test {
-                TriangleTest::Watertight => ray_triangle_pre(&self.pre, ray, t.a, t.b, t.c),
+                TriangleTest::Watertight => match &self.pre {
+                    Some(pre) => ray_triangle_pre(pre, ray, t.a, t.b, t.c),
+                    None => ray_triangle(ray, t.a, t.b, t.c),
+                },
                 TriangleTest::MollerTrumbore => ray_triangle_fast(ray, t.a, t.b, t.c),
             };
         }

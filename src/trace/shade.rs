@@ -70,7 +70,12 @@ pub(crate) fn local<const TRANSMIT: bool, const ABSORB: bool>(
     let mut highlight = Vec3::ZERO;
     let mut unlit = Vec3::ONE;
     if needs_visibility {
-        let r = optics::reflect(d, n_f);
+        // The mirror direction, for the highlight only.
+        let r = if mat.k_s > 0.0 {
+            optics::reflect(d, n_f)
+        } else {
+            Vec3::ZERO
+        };
         let open_sigma = if ABSORB {
             media
                 .as_slice()
