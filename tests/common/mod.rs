@@ -1,15 +1,16 @@
 //! Shared fixtures for the integration tests: a portable, seeded input set that exercises
-//! every kernel entry point, ordinary values and the extremes alike.
+//! every kernel entry point, ordinary values and the extremes alike. The seeded geometric
+//! cases, meshes and f64 references of the accuracy tests and benches are in [`cases`].
 #![allow(dead_code)]
 
-use rand::{RngExt, SeedableRng};
+pub mod cases;
+
+/// The portable seeded generator (PCG is specified bit-for-bit, unlike `StdRng`).
+#[allow(unused_imports)] // Not every test crate draws from it.
+pub use cases::{rng, Rng};
+use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
 use whitted::Vec3;
-
-/// A portable generator (PCG is specified bit-for-bit, unlike `StdRng`).
-pub fn rng(seed: u64) -> Pcg64Mcg {
-    Pcg64Mcg::seed_from_u64(seed)
-}
 
 /// Extreme scalars: signed zeros, subnormals, the largest finite, infinities, NaN, 1 ± ulp.
 pub const EXTREME_SCALARS: [f32; 16] = [
