@@ -6,14 +6,15 @@
 //! `docs/tradeoffs.md`), then runs the divan timings. Divan options follow `--`
 //! (`cargo bench --bench tradeoffs -- --help`); `-- --list` only lists.
 
-#[path = "common/cases.rs"]
+#[path = "../tests/common/cases.rs"]
 mod cases;
 
 use cases::{
-    edge_vertex_rays, far_sphere_case, icosphere, ref_fresnel, ref_sphere, ref_triangle,
-    sphere_case, triangle_case, Rng,
+    edge_vertex_rays, far_sphere_case, icosphere, ref_fresnel, ref_sphere, ref_triangle, rng,
+    sphere_case, triangle_case, TriangleCase,
 };
 use divan::black_box;
+use rand::RngExt;
 use std::time::{Duration, Instant};
 use whitted::trace::{
     trace, Background, Camera, Checker, Light, Material, OwnedScene, Plane, SelfOcclusion, Sphere,
@@ -60,22 +61,11 @@ fn accuracy_tables() {
 // Watertight vs Möller–Trumbore.
 
 fn triangles() {
-    let mut rng = Rng(0x7EAD_0001);
+    let mut rng = rng(0x7EAD_0001);
     let mesh = icosphere(2, &mut rng);
     let rays = edge_vertex_rays(&mesh, &mut rng, 6);
-    let hits_mesh = |ray: &Ray, fast: bool| {
-        let pre = WatertightRay::new(ray);
-        mesh.tris.iter().any(|t| {
-            let [a, b, c] = mesh.tri(t);
-            if fast {
-                ray_triangle_fast(ray, a, b, c).is_some()
-            } else {
-                ray_triangle_pre(&pre, ray, a, b, c).is_some()
-            }
-        })
-    };
-    let wt_leaks = rays.iter().filter(|r| !hits_mesh(r, false)).count();
-    let mt_leaks = rays.iter().filter(|r| !hits_mesh(r, true)).count();
+    let wt_leaks = rays.iter().filter(|r| !mesh.hit_watertight(r)).count();
+    let mt_leaks = rays.iter().filter(|r| !mesh.hit_fast(r)).count();
     println!(
         "## Triangles: watertight vs Möller–Trumbore\n\n\
          Leaks: {} rays aimed exactly at the shared edges and vertices of a closed, jittered \
@@ -102,8 +92,12 @@ fn triangles() {
     for scale in [1e-3, 1.0, 1e3, 1e6] {
         let (mut wt, mut mt) = ((0, 0.0f64), (0, 0.0f64));
         for _ in 0..4000 {
-            let (ray, [a, b, c], _) = triangle_case(&mut rng, scale, 0.05, 0.9);
-            let Some(t_ref) = ref_triangle(&ray, a, b, c) else {
+            let TriangleCase {
+                ray,
+                tri: [a, b, c],
+                ..
+            } = triangle_case(&mut rng, scale, 0.05, 0.9);
+            let Some((t_ref, _, _)) = ref_triangle(&ray, a, b, c) else {
                 continue;
             };
             for (acc, hit) in [
@@ -128,7 +122,7 @@ fn triangles() {
 // Stable vs naive sphere roots.
 
 fn spheres() {
-    let mut rng = Rng(0x7EAD_0002);
+    let mut rng = rng(0x7EAD_0002);
     println!(
         "## Spheres: stable (RTG ch. 7) vs naive quadratic\n\n\
          2000 rays per distance from `dist` radii away (sphere sizes 1e-3, 1, 1e3 in turn) \
@@ -150,7 +144,7 @@ fn spheres() {
             let scale = [1e-3, 1.0, 1e3][i % 3];
             let cap = if dist < 10.0 { 0.9 } else { 0.5 };
             let (ray, c, r) = sphere_case(&mut rng, scale, dist, cap);
-            let Some(t_ref) = ref_sphere(&ray, c, r) else {
+            let Some((t_ref, _)) = ref_sphere(&ray, c, r) else {
                 continue;
             };
             n += 1;
@@ -248,7 +242,7 @@ fn self_occlusion() {
          tri shadow ⊥ | tri shadow grazing | tri refl ⊥ | tri refl grazing | all |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    let mut rng = Rng(0x7EAD_0003);
+    let mut rng = rng(0x7EAD_0003);
     for (mode, name) in MODES {
         for s in SCALES {
             let mut row = String::new();
@@ -377,17 +371,17 @@ fn hall_of_mirrors() -> (OwnedScene, Vec3, Vec3) {
 fn bubbles() -> (OwnedScene, Vec3, Vec3) {
     let mut s = OwnedScene::default();
     let water = s.add_material(Material::glass(1.33));
-    let mut rng = Rng(0x0B0B_B1E5);
+    let mut rng = rng(0x0B0B_B1E5);
     for _ in 0..40 {
         let c = Vec3::new(
-            rng.range(-2.0, 2.0) as f32,
-            rng.range(-1.5, 1.5) as f32,
-            rng.range(-6.0, -2.0) as f32,
+            rng.random_range(-2.0..2.0) as f32,
+            rng.random_range(-1.5..1.5) as f32,
+            rng.random_range(-6.0..-2.0) as f32,
         );
         s.add_sphere(
             Sphere {
                 center: c,
-                radius: rng.range(0.15, 0.4) as f32,
+                radius: rng.random_range(0.15..0.4) as f32,
             },
             water,
         );
@@ -552,12 +546,12 @@ mod bench_triangles {
     use super::*;
 
     fn batch() -> Vec<(Ray, [Vec3; 3])> {
-        let mut rng = Rng(0x7EAD_0101);
+        let mut rng = rng(0x7EAD_0101);
         // Barycentrics over [-0.3, 1)²: about 30% of the rays hit.
         (0..BATCH)
             .map(|_| {
-                let (ray, tri, _) = triangle_case(&mut rng, 1.0, -0.3, 1.0);
-                (ray, tri)
+                let case = triangle_case(&mut rng, 1.0, -0.3, 1.0);
+                (case.ray, case.tri)
             })
             .collect()
     }
@@ -603,7 +597,7 @@ mod bench_spheres {
     use super::*;
 
     fn batch() -> Vec<(Ray, Vec3, f32)> {
-        let mut rng = Rng(0x7EAD_0102);
+        let mut rng = rng(0x7EAD_0102);
         (0..BATCH)
             .map(|i| {
                 let (mut ray, c, r) = far_sphere_case(&mut rng, 1.0, 10.0);
@@ -643,8 +637,8 @@ mod bench_fresnel {
     use super::*;
 
     fn cosines() -> Vec<f32> {
-        let mut rng = Rng(0x7EAD_0103);
-        (0..BATCH).map(|_| rng.f64() as f32).collect()
+        let mut rng = rng(0x7EAD_0103);
+        (0..BATCH).map(|_| rng.random::<f32>()).collect()
     }
 
     /// (n1, n2): glass from outside and from inside.

@@ -4,10 +4,11 @@
 //! asserted (`cargo test --release --test self_occlusion -- --nocapture`; the same experiment,
 //! with light leaks and timings, is `cargo bench --bench tradeoffs`).
 
-#[path = "../benches/common/cases.rs"]
-mod cases;
+mod common;
 
-use cases::{self_hits, Angle, Rng, Secondary, Surface, MODES, SCALES};
+use common::cases::{self_hits, Angle, Secondary, Surface, MODES, SCALES};
+use common::rng;
+use rand::RngExt;
 use whitted::trace::SelfOcclusion;
 use whitted::{offset_along_normal, offset_ray_origin, ray_plane, ray_triangle, Ray, Vec3};
 
@@ -53,17 +54,17 @@ fn a_point_one_ulp_above_a_surface_at_1e5_does_not_self_shadow_with_the_robust_o
 fn robust_offsets_are_exact_at_the_ulp_level_across_scales() {
     // Points one ulp below a plane y = s (the worst rounding of a hit point), offset toward a
     // light above with `offset_ray_origin`: never below or on the plane again.
-    let mut rng = Rng(0x5E1F_0001);
+    let mut rng = rng(0x5E1F_0001);
     for s in SCALES {
         let h = s as f32;
         for _ in 0..2000 {
-            let x = (rng.range(-3.0, 3.0) * s) as f32;
-            let z = (rng.range(-3.0, 3.0) * s) as f32;
+            let x = (rng.random_range(-3.0..3.0) * s) as f32;
+            let z = (rng.random_range(-3.0..3.0) * s) as f32;
             let p = Vec3::new(x, f32::from_bits(h.to_bits() - 1), z);
             let n = Vec3::new(
-                rng.range(-0.5, 0.5) as f32,
+                rng.random_range(-0.5..0.5) as f32,
                 1.0,
-                rng.range(-0.5, 0.5) as f32,
+                rng.random_range(-0.5..0.5) as f32,
             )
             .normalize();
             let o = offset_ray_origin(p, n);
@@ -78,7 +79,7 @@ fn robust_offsets_are_exact_at_the_ulp_level_across_scales() {
 #[test]
 fn robust_mode_never_self_intersects_through_the_trace() {
     const N: usize = 400;
-    let mut rng = Rng(0x5E1F_0002);
+    let mut rng = rng(0x5E1F_0002);
     let cells = [
         (Surface::Sphere, Secondary::Shadow),
         (Surface::Sphere, Secondary::Reflection),
@@ -119,7 +120,7 @@ fn robust_mode_never_self_intersects_through_the_trace() {
 fn fixed_epsilon_modes_do_self_intersect_far_from_the_origin() {
     // The contrast that makes the robust mode worth having: at scale 1e5 eps = 1e-4 is below
     // half an ulp of the coordinates, and grazing shadow rays re-hit their own triangle.
-    let mut rng = Rng(0x5E1F_0003);
+    let mut rng = rng(0x5E1F_0003);
     for mode in [SelfOcclusion::Epsilon, SelfOcclusion::NormalOffset] {
         let h = self_hits(
             mode,
