@@ -5,7 +5,14 @@
 //!
 //! Run with `cargo test --release --test geometry -- --nocapture` to see the measured tables.
 
+mod common;
+
+use common::cases::{
+    d, f, far_sphere_case, ref_sphere, ref_triangle, triangle_case, unit_dvec, TriangleCase,
+};
+use common::rng;
 use glam::DVec3;
+use rand::RngExt;
 use whitted::{
     offset_along_normal, offset_ray_origin, ray_plane, ray_sphere, ray_sphere_naive, ray_triangle,
     ray_triangle_fast, ray_triangle_pre, Hit, Ray, Vec3, WatertightRay,
@@ -14,125 +21,7 @@ use whitted::{
 const EPS: f64 = f32::EPSILON as f64;
 
 // ---------------------------------------------------------------------------------------------
-// A tiny portable generator (splitmix64).
-
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    fn f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.f64()
-    }
-    fn unit(&mut self) -> DVec3 {
-        loop {
-            let v = DVec3::new(
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-            );
-            let l = v.length();
-            if l > 0.1 && l <= 1.0 {
-                return v / l;
-            }
-        }
-    }
-}
-
-fn d(v: Vec3) -> DVec3 {
-    v.as_dvec3()
-}
-
-fn f(v: DVec3) -> Vec3 {
-    v.as_vec3()
-}
-
-// ---------------------------------------------------------------------------------------------
-// f64 references, evaluated on the f32 inputs (converted exactly).
-
-/// Nearest root of |o + t d - c| = r in (t_min, t_max), and its point, in f64 (stable form).
-fn ref_sphere(ray: &Ray, c: Vec3, r: f32) -> Option<(f64, DVec3)> {
-    let (o, dir, c, r) = (d(ray.origin), d(ray.dir), d(c), r as f64);
-    let fv = o - c;
-    let a = dir.dot(dir);
-    let b = -fv.dot(dir);
-    let l = fv + dir * (b / a);
-    let disc = a * (r * r - l.dot(l));
-    if disc < 0.0 {
-        return None;
-    }
-    let cc = fv.dot(fv) - r * r;
-    let q = b + disc.sqrt().copysign(b);
-    let (t0, t1) = (cc / q, q / a);
-    let (near, far) = if t0 < t1 { (t0, t1) } else { (t1, t0) };
-    let (lo, hi) = (ray.t_min as f64, ray.t_max as f64);
-    let t = if near > lo && near < hi {
-        near
-    } else if far > lo && far < hi {
-        far
-    } else {
-        return None;
-    };
-    Some((t, o + dir * t))
-}
-
-/// Ray/triangle in f64 by Cramer's rule: (t, u, v).
-fn ref_triangle(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<(f64, f64, f64)> {
-    let (o, dir, a, b, c) = (d(ray.origin), d(ray.dir), d(a), d(b), d(c));
-    let e1 = b - a;
-    let e2 = c - a;
-    let p = dir.cross(e2);
-    let det = e1.dot(p);
-    if det == 0.0 {
-        return None;
-    }
-    let s = o - a;
-    let u = s.dot(p) / det;
-    let q = s.cross(e1);
-    let v = dir.dot(q) / det;
-    let t = e2.dot(q) / det;
-    if u < 0.0 || v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    if !(t > ray.t_min as f64 && t < ray.t_max as f64) {
-        return None;
-    }
-    Some((t, u, v))
-}
-
-// ---------------------------------------------------------------------------------------------
 // Spheres.
-
-/// A ray from `dist` radii away aimed at a random point of the sphere's near cap (impact
-/// parameter at most ~0.87 r, so the exact answer is a clear hit).
-fn far_sphere_case(rng: &mut Rng, scale: f64, dist: f64) -> (Ray, Vec3, f32) {
-    let r = scale * rng.range(0.5, 2.0);
-    let c = DVec3::new(
-        rng.range(-2.0, 2.0),
-        rng.range(-2.0, 2.0),
-        rng.range(-2.0, 2.0),
-    ) * r;
-    let w = rng.unit();
-    let o = c + w * (dist * r);
-    let target = loop {
-        let u = rng.unit();
-        if u.dot(w) > 0.5 {
-            break c + u * r;
-        }
-    };
-    let (o, c, r) = (f(o), f(c), r as f32);
-    let dir = f(target - d(o));
-    (Ray::new(o, dir), c, r)
-}
 
 #[derive(Default, Debug)]
 struct Tally {
@@ -169,7 +58,7 @@ const SPHERE_BOUND: f64 = 16.0;
 
 #[test]
 fn far_spheres_stable_never_misses_naive_is_counted() {
-    let mut rng = Rng(0x5EED_0001);
+    let mut rng = rng(0x5EED_0001);
     println!("sphere at distance/radius: stable vs naive over 2000 rays each");
     println!("dist/r   stable miss wrong max_t_err max_p_err | naive miss wrong max_p_err");
     let mut naive_bad = Vec::new();
@@ -203,12 +92,12 @@ fn far_spheres_stable_never_misses_naive_is_counted() {
 
 #[test]
 fn sphere_sweep_over_scaled_scenes() {
-    let mut rng = Rng(0x5EED_0002);
+    let mut rng = rng(0x5EED_0002);
     println!("scaled scenes: stable vs naive, 1000 rays each from 3..30 radii");
     for scale in [1e-30, 1e-20, 1e-10, 1e-3, 1.0, 1e3, 1e10, 1e20, 1e30] {
         let (mut st, mut nv) = (Tally::default(), Tally::default());
         for _ in 0..1000 {
-            let dist = rng.range(3.0, 30.0);
+            let dist = rng.random_range(3.0..30.0);
             let (ray, c, r) = far_sphere_case(&mut rng, scale, dist);
             tally(&mut st, &ray, c, r, ray_sphere(&ray, c, r), SPHERE_BOUND);
             tally(
@@ -234,16 +123,16 @@ fn sphere_sweep_over_scaled_scenes() {
 
 #[test]
 fn sphere_from_inside_takes_the_far_root() {
-    let mut rng = Rng(0x5EED_0003);
+    let mut rng = rng(0x5EED_0003);
     for _ in 0..2000 {
-        let r = rng.range(0.1, 100.0);
+        let r = rng.random_range(0.1..100.0);
         let c = DVec3::new(
-            rng.range(-5.0, 5.0),
-            rng.range(-5.0, 5.0),
-            rng.range(-5.0, 5.0),
+            rng.random_range(-5.0..5.0),
+            rng.random_range(-5.0..5.0),
+            rng.random_range(-5.0..5.0),
         );
-        let o = c + rng.unit() * (r * rng.range(0.0, 0.95));
-        let dir = rng.unit() * rng.range(0.01, 100.0);
+        let o = c + unit_dvec(&mut rng) * (r * rng.random_range(0.0..0.95));
+        let dir = unit_dvec(&mut rng) * rng.random_range(0.01..100.0);
         let ray = Ray::new(f(o), f(dir));
         let (c, r) = (f(c), r as f32);
         let (t_ref, _) = ref_sphere(&ray, c, r).expect("an inside origin always hits");
@@ -318,41 +207,6 @@ fn sphere_interval_is_open() {
 // ---------------------------------------------------------------------------------------------
 // Triangles.
 
-/// A random triangle of size ~scale and a ray from ~5 scale away aimed at a random interior
-/// barycentric point, at an angle of at least acos(0.2) from the plane.
-fn triangle_case(rng: &mut Rng, scale: f64) -> (Ray, Vec3, Vec3, Vec3, f64) {
-    loop {
-        let ctr = DVec3::new(
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-        );
-        let a = ctr + rng.unit();
-        let b = ctr + rng.unit();
-        let c = ctr + rng.unit();
-        let (a, b, c) = (f(a * scale), f(b * scale), f(c * scale));
-        let n = (d(b) - d(a)).cross(d(c) - d(a));
-        if n.length() < 0.05 * scale * scale {
-            continue;
-        }
-        let n = n.normalize();
-        let (u, v) = (rng.range(0.05, 0.9), rng.range(0.05, 0.9));
-        if u + v > 0.95 {
-            continue;
-        }
-        let target = d(a) * (1.0 - u - v) + d(b) * u + d(c) * v;
-        let w = rng.unit();
-        let cos = w.dot(n).abs();
-        if cos < 0.2 {
-            continue;
-        }
-        let o = target + w * (scale * rng.range(0.5, 5.0));
-        let o = f(o);
-        let dir = f((target - d(o)) * rng.range(0.1, 10.0));
-        return (Ray::new(o, dir), a, b, c, cos);
-    }
-}
-
 #[derive(Default, Debug)]
 struct TriTally {
     rays: usize,
@@ -389,12 +243,17 @@ fn tri_tally(tl: &mut TriTally, ray: &Ray, a: Vec3, b: Vec3, c: Vec3, cos: f64, 
 
 #[test]
 fn triangle_sweep_over_scaled_scenes() {
-    let mut rng = Rng(0x5EED_0010);
+    let mut rng = rng(0x5EED_0010);
     println!("triangles, 2000 rays per scale; errors in units of eps (t: relative/cos, uv: absolute, point: of scale/cos)");
     for scale in [1e-30, 1e-20, 1e-12, 1e-3, 1.0, 1e3, 1e12, 1e20, 1e30] {
         let (mut wt, mut mt) = (TriTally::default(), TriTally::default());
         for _ in 0..2000 {
-            let (ray, a, b, c, cos) = triangle_case(&mut rng, scale);
+            let TriangleCase {
+                ray,
+                tri: [a, b, c],
+                cos,
+                ..
+            } = triangle_case(&mut rng, scale, 0.05, 0.9);
             tri_tally(&mut wt, &ray, a, b, c, cos, ray_triangle(&ray, a, b, c));
             tri_tally(
                 &mut mt,
@@ -426,7 +285,7 @@ fn triangle_sweep_over_scaled_scenes() {
 /// (ulp(|v - o|) well below 1e-8); from farther away the f32 ray itself cannot be aimed at it.
 #[test]
 fn tiny_triangle_is_hit_by_both_tests() {
-    let mut rng = Rng(0x5EED_0013);
+    let mut rng = rng(0x5EED_0013);
     let mut n = 0;
     for base in [
         Vec3::ZERO,
@@ -442,12 +301,12 @@ fn tiny_triangle_is_hit_by_both_tests() {
         assert_ne!(a, b);
         assert_ne!(a, c);
         for _ in 0..200 {
-            let (u, v) = (rng.range(0.1, 0.8), rng.range(0.1, 0.8));
+            let (u, v) = (rng.random_range(0.1..0.8), rng.random_range(0.1..0.8));
             if u + v > 0.9 {
                 continue;
             }
             let target = d(a) * (1.0 - u - v) + d(b) * u + d(c) * v;
-            let o = target + rng.unit() * rng.range(1e-7, 1e-5);
+            let o = target + unit_dvec(&mut rng) * rng.random_range(1e-7..1e-5);
             let ray = Ray::new(f(o), f(target - o));
             let Some((t_ref, u_ref, v_ref)) = ref_triangle(&ray, a, b, c) else {
                 continue;
@@ -494,11 +353,12 @@ fn exactly_degenerate_triangles_are_rejected() {
             Vec3::new(4.0, 4.0, 0.0),
         ),
     ];
-    let mut rng = Rng(0x5EED_0011);
+    let mut rng = rng(0x5EED_0011);
     for (a, b, c) in cases {
         for _ in 0..500 {
-            let target = d(a) * rng.f64() + d(b) * rng.f64() * 0.5 + d(c) * 0.25;
-            let o = target + rng.unit() * 3.0;
+            let target =
+                d(a) * rng.random::<f64>() + d(b) * rng.random::<f64>() * 0.5 + d(c) * 0.25;
+            let o = target + unit_dvec(&mut rng) * 3.0;
             let ray = Ray::new(f(o), f(target - o));
             assert_eq!(ray_triangle(&ray, a, b, c), None, "{a} {b} {c}");
             assert_eq!(ray_triangle_fast(&ray, a, b, c), None, "{a} {b} {c}");
@@ -585,16 +445,20 @@ fn triangle_interval_is_open_and_both_windings_hit() {
 
 #[test]
 fn precomputed_ray_matches_the_one_shot_test() {
-    let mut rng = Rng(0x5EED_0012);
+    let mut rng = rng(0x5EED_0012);
     for _ in 0..3000 {
-        let (ray, a, b, c, _) = triangle_case(&mut rng, 1.0);
+        let TriangleCase {
+            ray,
+            tri: [a, b, c],
+            ..
+        } = triangle_case(&mut rng, 1.0, 0.05, 0.9);
         let pre = WatertightRay::new(&ray);
         assert_eq!(
             ray_triangle_pre(&pre, &ray, a, b, c),
             ray_triangle(&ray, a, b, c)
         );
         // And a random miss candidate.
-        let e = f(rng.unit());
+        let e = f(unit_dvec(&mut rng));
         assert_eq!(
             ray_triangle_pre(&pre, &ray, a + e, b + e, c),
             ray_triangle(&ray, a + e, b + e, c)
@@ -607,19 +471,24 @@ fn precomputed_ray_matches_the_one_shot_test() {
 
 #[test]
 fn plane_sweep_against_f64() {
-    let mut rng = Rng(0x5EED_0020);
+    let mut rng = rng(0x5EED_0020);
     let mut max_err = 0.0f64;
     for scale in [1e-30, 1e-10, 1.0, 1e10, 1e30] {
         for _ in 0..2000 {
-            let n =
-                f(rng.unit() * rng.range(1e-3, 1e3) * if rng.f64() < 0.5 { 1e-20 } else { 1e20 });
-            let p0 = rng.unit() * scale;
+            let n = f(unit_dvec(&mut rng)
+                * rng.random_range(1e-3..1e3)
+                * if rng.random::<f64>() < 0.5 {
+                    1e-20
+                } else {
+                    1e20
+                });
+            let p0 = unit_dvec(&mut rng) * scale;
             let offset = (d(n).dot(p0)) as f32;
             if !offset.is_finite() || offset == 0.0 {
                 continue;
             }
-            let o = f(p0 + rng.unit() * scale * 3.0);
-            let dir = f(rng.unit() * scale);
+            let o = f(p0 + unit_dvec(&mut rng) * scale * 3.0);
+            let dir = f(unit_dvec(&mut rng) * scale);
             let ray = Ray::new(o, dir);
             let (nd, od) = (d(n), d(o));
             let denom = nd.dot(d(dir));
@@ -744,21 +613,21 @@ fn nan_inf_and_zero_inputs_give_none() {
 
 #[test]
 fn offset_origins_avoid_self_intersection() {
-    let mut rng = Rng(0x5EED_0030);
+    let mut rng = rng(0x5EED_0030);
     println!(
         "self-intersections of secondary rays (2000 per scale), ulp offset vs eps*N (eps = 1e-4):"
     );
     for scale in [1e-3, 1.0, 1e3, 1e5, 1e7] {
         let (mut robust, mut naive, mut n) = (0, 0, 0);
         for _ in 0..2000 {
-            let dist = rng.range(2.0, 100.0);
+            let dist = rng.random_range(2.0..100.0);
             let (ray, c, r) = far_sphere_case(&mut rng, scale, dist);
             let Some(hit) = ray_sphere(&ray, c, r) else {
                 continue;
             };
             n += 1;
             // Reflection-like ray leaving outward, and a transmitted ray going inward.
-            let out_dir = f((d(hit.normal) + rng.unit() * 0.99).normalize());
+            let out_dir = f((d(hit.normal) + unit_dvec(&mut rng) * 0.99).normalize());
             let in_dir = -out_dir;
             let o_out = offset_ray_origin(hit.point, hit.normal);
             let o_in = offset_ray_origin(hit.point, -hit.normal);
@@ -787,7 +656,11 @@ fn offset_origins_avoid_self_intersection() {
     for scale in [1e-3, 1.0, 1e3, 1e5, 1e7] {
         let (mut robust, mut naive, mut n) = (0, 0, 0);
         for _ in 0..2000 {
-            let (ray, a, b, c, _) = triangle_case(&mut rng, scale);
+            let TriangleCase {
+                ray,
+                tri: [a, b, c],
+                ..
+            } = triangle_case(&mut rng, scale, 0.05, 0.9);
             let Some(hit) = ray_triangle(&ray, a, b, c) else {
                 continue;
             };
@@ -798,7 +671,7 @@ fn offset_origins_avoid_self_intersection() {
             } else {
                 -hit.normal
             };
-            let dir = f((d(side) + rng.unit() * 0.99).normalize());
+            let dir = f((d(side) + unit_dvec(&mut rng) * 0.99).normalize());
             robust += ray_triangle(&Ray::new(offset_ray_origin(hit.point, side), dir), a, b, c)
                 .is_some() as usize;
             naive += ray_triangle(
