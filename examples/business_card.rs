@@ -43,16 +43,36 @@ fn parse_size(s: &str) -> (u32, u32) {
     )
 }
 
-/// Mean absolute difference (in byte units, over all channels) and PSNR (dB, peak 255).
-fn difference(a: &[u8], b: &[u8]) -> (f64, f64) {
+/// Mean absolute and mean signed difference `a − b` (in byte units, over all channels) and
+/// PSNR (dB, peak 255).
+fn difference(a: &[u8], b: &[u8]) -> (f64, f64, f64) {
     let n = a.len() as f64;
-    let (mut abs, mut sq) = (0.0f64, 0.0f64);
+    let (mut abs, mut sum, mut sq) = (0.0f64, 0.0f64, 0.0f64);
     for (&x, &y) in a.iter().zip(b) {
         let d = x as f64 - y as f64;
         abs += d.abs();
+        sum += d;
         sq += d * d;
     }
-    (abs / n, 10.0 * (255.0f64 * 255.0 / (sq / n)).log10())
+    (
+        abs / n,
+        sum / n,
+        10.0 * (255.0f64 * 255.0 / (sq / n)).log10(),
+    )
+}
+
+/// Writes 8-bit RGB bytes as a PNG with the encoder's best compression.
+fn save_png_best(path: &str, bytes: &[u8], width: u32, height: u32) {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    use image::ImageEncoder;
+    let file = std::fs::File::create(path).unwrap_or_else(|e| panic!("create {path}: {e}"));
+    PngEncoder::new_with_quality(
+        std::io::BufWriter::new(file),
+        CompressionType::Best,
+        FilterType::Adaptive,
+    )
+    .write_image(bytes, width, height, image::ExtendedColorType::Rgb8)
+    .expect("write PNG");
 }
 
 fn main() {
@@ -75,14 +95,7 @@ fn main() {
     let (gain, offset) = BUSINESS_CARD_EXPOSURE;
     let mut bytes = vec![0u8; r.rgb.len()];
     encode_linear8(&r.rgb, gain, offset, &mut bytes);
-    image::save_buffer(
-        &args.out,
-        &bytes,
-        width,
-        height,
-        image::ExtendedColorType::Rgb8,
-    )
-    .expect("write PNG");
+    save_png_best(&args.out, &bytes, width, height);
     common::report("business_card", &r);
     println!("  {} samples per pixel, seed {}", args.spp, args.seed);
     println!("wrote {}", args.out);
@@ -93,7 +106,10 @@ fn main() {
             (width, height),
             "--compare image has another size"
         );
-        let (mad, psnr) = difference(&bytes, other.as_raw());
-        println!("compared with {path}: mean |difference| {mad:.3} (of 255), PSNR {psnr:.2} dB");
+        let (mad, bias, psnr) = difference(&bytes, other.as_raw());
+        println!(
+            "compared with {path}: mean |difference| {mad:.3}, mean difference {bias:+.3} \
+             (of 255), PSNR {psnr:.2} dB"
+        );
     }
 }
