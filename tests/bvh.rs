@@ -4,7 +4,12 @@
 //! the same answer as brute force whatever intersector the caller uses.
 #![cfg(feature = "obvhs")]
 
+mod common;
+
+use common::cases::in_cube;
+use common::{rng, Rng};
 use proptest::prelude::*;
+use rand::RngExt;
 use whitted::bvh::{
     build_bvh, BuildQuality, Bvh, BvhError, BvhNode, OwnedBvh, MAX_TRAVERSAL_DEPTH,
 };
@@ -12,30 +17,6 @@ use whitted::{Hit, Ray, Vec3};
 
 // ---------------------------------------------------------------------------------------------
 // Fixtures
-
-/// SplitMix64: a tiny portable generator.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [lo, hi).
-    fn f(&mut self, lo: f32, hi: f32) -> f32 {
-        let u = (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
-        lo + (hi - lo) * u
-    }
-    fn v(&mut self, lo: f32, hi: f32) -> Vec3 {
-        Vec3::new(self.f(lo, hi), self.f(lo, hi), self.f(lo, hi))
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-}
 
 #[derive(Clone)]
 struct Scene {
@@ -49,13 +30,22 @@ impl Scene {
     fn random(rng: &mut Rng, n_tris: usize, n_spheres: usize, extent: f32) -> Self {
         let tris = (0..n_tris)
             .map(|_| {
-                let c = rng.v(-extent, extent);
+                let c = in_cube(rng, -extent, extent);
                 let s = extent * 0.08;
-                [c + rng.v(-s, s), c + rng.v(-s, s), c + rng.v(-s, s)]
+                [
+                    c + in_cube(rng, -s, s),
+                    c + in_cube(rng, -s, s),
+                    c + in_cube(rng, -s, s),
+                ]
             })
             .collect();
         let spheres = (0..n_spheres)
-            .map(|_| (rng.v(-extent, extent), rng.f(0.005, 0.05) * extent))
+            .map(|_| {
+                (
+                    in_cube(rng, -extent, extent),
+                    rng.random_range(0.005..0.05) * extent,
+                )
+            })
             .collect();
         Self {
             tris,
@@ -166,20 +156,32 @@ fn sphere_hit(ray: &Ray, c: Vec3, r: f32) -> Option<Hit> {
 /// Random rays: from outside and inside the scene, random and axis-aligned directions
 /// (with `-0.0` components), some finite segments with `t_min > 0`.
 fn random_ray(rng: &mut Rng, extent: f32) -> Ray {
-    let origin = if rng.below(2) == 0 {
-        rng.v(-extent, extent)
+    let origin = if rng.random_range(0..2) == 0 {
+        in_cube(rng, -extent, extent)
     } else {
-        rng.v(-3.0 * extent, 3.0 * extent)
+        in_cube(rng, -3.0 * extent, 3.0 * extent)
     };
-    let target = rng.v(-extent, extent);
+    let target = in_cube(rng, -extent, extent);
     let mut dir = target - origin;
-    match rng.below(8) {
+    match rng.random_range(0..8) {
         0 => {
             // Axis-aligned, the other components +0.0 or -0.0.
-            let axis = rng.below(3);
-            let sign = if rng.below(2) == 0 { 1.0 } else { -1.0 };
-            let z0 = if rng.below(2) == 0 { 0.0 } else { -0.0 };
-            let z1 = if rng.below(2) == 0 { 0.0 } else { -0.0 };
+            let axis = rng.random_range(0..3);
+            let sign = if rng.random_range(0..2) == 0 {
+                1.0
+            } else {
+                -1.0
+            };
+            let z0 = if rng.random_range(0..2) == 0 {
+                0.0
+            } else {
+                -0.0
+            };
+            let z1 = if rng.random_range(0..2) == 0 {
+                0.0
+            } else {
+                -0.0
+            };
             dir = match axis {
                 0 => Vec3::new(sign, z0, z1),
                 1 => Vec3::new(z0, sign, z1),
@@ -190,9 +192,9 @@ fn random_ray(rng: &mut Rng, extent: f32) -> Ray {
         _ => {}
     }
     let mut ray = Ray::new(origin, dir);
-    if rng.below(4) == 0 {
-        ray.t_min = rng.f(0.0, 0.5);
-        ray.t_max = rng.f(0.5, 1.5);
+    if rng.random_range(0..4) == 0 {
+        ray.t_min = rng.random_range(0.0..0.5);
+        ray.t_max = rng.random_range(0.5..1.5);
     }
     ray
 }
@@ -231,7 +233,7 @@ fn assert_closest_agrees(scene: &Scene, bvh: Bvh<'_>, ray: &Ray) {
 
 #[test]
 fn closest_hit_equals_brute_force() {
-    let mut rng = Rng(1);
+    let rng = &mut rng(1);
     let mut hits = 0;
     let mut rays = 0;
     for (i, &q) in [
@@ -244,12 +246,12 @@ fn closest_hit_equals_brute_force() {
     .enumerate()
     {
         let extent = [1.0, 10.0, 1e4, 1e-2][i];
-        let scene = Scene::random(&mut rng, 1500, 150, extent);
+        let scene = Scene::random(rng, 1500, 150, extent);
         let owned = build(&scene, q);
         let bvh = owned.as_bvh();
         assert_eq!(bvh.validate(scene.count()), Ok(()));
         for _ in 0..1500 {
-            let ray = random_ray(&mut rng, extent);
+            let ray = random_ray(rng, extent);
             assert_closest_agrees(&scene, bvh, &ray);
             hits += scene.brute_closest(&ray).is_some() as usize;
             rays += 1;
@@ -261,13 +263,13 @@ fn closest_hit_equals_brute_force() {
 
 #[test]
 fn any_hit_equals_brute_force_occlusion() {
-    let mut rng = Rng(2);
-    let scene = Scene::random(&mut rng, 1200, 100, 5.0);
+    let rng = &mut rng(2);
+    let scene = Scene::random(rng, 1200, 100, 5.0);
     let owned = build(&scene, BuildQuality::Medium);
     let bvh = owned.as_bvh();
     let mut occluded = 0;
     for _ in 0..2000 {
-        let ray = random_ray(&mut rng, 5.0);
+        let ray = random_ray(rng, 5.0);
         let want = scene.brute_hits(&ray);
         // Early-out occlusion.
         let got = bvh
@@ -351,16 +353,30 @@ fn flat_leaf_box_hit_is_not_culled() {
     };
     let owned = build(&scene, BuildQuality::Fast);
     let bvh = owned.as_bvh();
-    let mut rng = Rng(3);
+    let rng = &mut rng(3);
+    let (mut tri_hits, mut behind_sphere) = (0, 0);
     for _ in 0..2000 {
-        let o = rng.v(-20.0, 20.0);
-        let target = Vec3::new(rng.f(-0.5, 0.5), rng.f(-0.5, 0.3), -3.0);
+        let o = in_cube(rng, -20.0, 20.0);
+        let target = Vec3::new(
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-0.5..0.3),
+            -3.0,
+        );
         let ray = Ray::new(o, target - o);
         if let Some((id, _)) = scene.brute_closest(&ray) {
-            assert_eq!(id, 0);
+            // The triangle, unless the ray passes the distractor sphere on its way.
+            let (c, r) = scene.spheres[0];
+            if sphere_hit(&ray, c, r).is_some() {
+                behind_sphere += 1;
+            } else {
+                assert_eq!(id, 0, "{ray:?}");
+                tri_hits += 1;
+            }
         }
         assert_closest_agrees(&scene, bvh, &ray);
     }
+    eprintln!("{tri_hits} triangle hits, {behind_sphere} rays through the sphere");
+    assert!(tri_hits > 1500, "{tri_hits}");
 }
 
 #[test]
@@ -389,8 +405,8 @@ fn empty_and_single_primitive_scenes() {
 
 #[test]
 fn invalid_rays_hit_nothing() {
-    let mut rng = Rng(4);
-    let scene = Scene::random(&mut rng, 50, 5, 1.0);
+    let rng = &mut rng(4);
+    let scene = Scene::random(rng, 50, 5, 1.0);
     let owned = build(&scene, BuildQuality::Fast);
     let bvh = owned.as_bvh();
     for ray in [
@@ -431,9 +447,9 @@ fn obvhs_degenerate_inputs_build_valid_bvhs() {
     };
     let owned = build(&copies, BuildQuality::Medium);
     assert_eq!(owned.as_bvh().validate(1000), Ok(()));
-    let mut rng = Rng(6);
+    let rng = &mut rng(6);
     for _ in 0..200 {
-        assert_closest_agrees(&copies, owned.as_bvh(), &random_ray(&mut rng, 1.0));
+        assert_closest_agrees(&copies, owned.as_bvh(), &random_ray(rng, 1.0));
     }
 
     let bad_tris = [
@@ -699,8 +715,8 @@ fn nan_and_unnested_boxes() {
 fn fuzz_scene() -> &'static (Scene, OwnedBvh) {
     static SCENE: std::sync::OnceLock<(Scene, OwnedBvh)> = std::sync::OnceLock::new();
     SCENE.get_or_init(|| {
-        let mut rng = Rng(5);
-        let scene = Scene::random(&mut rng, 60, 10, 2.0);
+        let rng = &mut rng(5);
+        let scene = Scene::random(rng, 60, 10, 2.0);
         let owned = build(&scene, BuildQuality::Medium);
         (scene, owned)
     })
@@ -743,9 +759,9 @@ proptest! {
         let bvh = Bvh::new(&nodes, &idx);
         let valid = bvh.validate(scene.count());
         prop_assert!(!only_ignored || valid.is_ok());
-        let mut rng = Rng(ray_seed);
+        let rng = &mut rng(ray_seed);
         for _ in 0..4 {
-            let ray = random_ray(&mut rng, 2.0);
+            let ray = random_ray(rng, 2.0);
             let mut calls = 0usize;
             let closest = bvh.closest_hit(&ray, |id, r| { calls += 1; scene.intersect(id, r) });
             prop_assert!(calls <= nodes.len() * idx.len().max(1));
@@ -792,22 +808,22 @@ fn padded_slab_never_culls_a_vertex_hit() {
     // Rays aimed exactly at triangle vertices and edge midpoints from far away: the exact hit
     // lies on the box boundary, where rounding decides. Ize's padding keeps every such box;
     // the textbook slab test culls some (counted, printed).
-    let mut rng = Rng(7);
+    let rng = &mut rng(7);
     let (mut hits, mut naive_misses) = (0, 0);
     for _ in 0..100_000 {
-        let scale = [1e-3, 1.0, 1e3, 1e5][rng.below(4)];
-        let c = rng.v(-scale, scale);
+        let scale = [1e-3, 1.0, 1e3, 1e5][rng.random_range(0..4)];
+        let c = in_cube(rng, -scale, scale);
         let tri = [
-            c + rng.v(-scale, scale),
-            c + rng.v(-scale, scale),
-            c + rng.v(-scale, scale),
+            c + in_cube(rng, -scale, scale),
+            c + in_cube(rng, -scale, scale),
+            c + in_cube(rng, -scale, scale),
         ];
-        let target = match rng.below(3) {
+        let target = match rng.random_range(0..3) {
             0 => tri[0],
             1 => (tri[1] + tri[2]) * 0.5,
             _ => tri[2],
         };
-        let o = target + rng.v(-50.0 * scale, 50.0 * scale);
+        let o = target + in_cube(rng, -50.0 * scale, 50.0 * scale);
         let ray = Ray::new(o, target - o);
         if tri_hit(&ray, tri[0], tri[1], tri[2]).is_none() {
             continue;
@@ -829,7 +845,7 @@ fn padded_slab_never_culls_a_vertex_hit() {
 /// A random heightfield mesh: `n x n` cells, two triangles each, sharing vertices and edges.
 fn heightfield(rng: &mut Rng, n: usize, scale: f32) -> Scene {
     let h: Vec<f32> = (0..(n + 1) * (n + 1))
-        .map(|_| rng.f(-0.3, 0.3) * scale)
+        .map(|_| rng.random_range(-0.3..0.3) * scale)
         .collect();
     let p = |i: usize, j: usize| Vec3::new(i as f32 * scale, h[i * (n + 1) + j], j as f32 * scale);
     let mut tris = Vec::new();
@@ -851,18 +867,22 @@ fn rays_through_shared_vertices_and_edges() {
     // Up to six triangles meet at a vertex and their computed t differ in the last bits; the
     // BVH must still return brute force's nearest (its pruning margin covers the
     // intersector's rounding, which Ize's box padding alone does not).
-    let mut rng = Rng(8);
+    let rng = &mut rng(8);
     for scale in [1e-2, 1.0, 1e3] {
-        let scene = heightfield(&mut rng, 24, scale);
+        let scene = heightfield(rng, 24, scale);
         let owned = build(&scene, BuildQuality::Medium);
         let bvh = owned.as_bvh();
         bvh.validate(scene.count()).unwrap();
         let mut hits = 0;
         for _ in 0..8000 {
-            let [a, b, _] = scene.tris[rng.below(scene.tris.len())];
-            let target = if rng.below(2) == 0 { a } else { (a + b) * 0.5 };
-            let far = [2.0, 40.0, 2000.0][rng.below(3)] * scale;
-            let o = target + rng.v(-far, far) + Vec3::Y * far;
+            let [a, b, _] = scene.tris[rng.random_range(0..scene.tris.len())];
+            let target = if rng.random_range(0..2) == 0 {
+                a
+            } else {
+                (a + b) * 0.5
+            };
+            let far = [2.0, 40.0, 2000.0][rng.random_range(0..3)] * scale;
+            let o = target + in_cube(rng, -far, far) + Vec3::Y * far;
             let ray = Ray::new(o, target - o);
             assert_closest_agrees(&scene, bvh, &ray);
             hits += scene.brute_closest(&ray).is_some() as usize;
@@ -875,26 +895,30 @@ fn rays_through_shared_vertices_and_edges() {
 fn crate_intersectors_agree_with_brute_force() {
     // The same checks with whitted's own watertight ray_triangle and stable ray_sphere:
     // random soups with spheres, and rays through a mesh's shared vertices and edges.
-    let mut rng = Rng(9);
-    let mut scene = Scene::random(&mut rng, 1000, 200, 10.0);
+    let rng = &mut rng(9);
+    let mut scene = Scene::random(rng, 1000, 200, 10.0);
     scene.crate_intersectors = true;
     let owned = build(&scene, BuildQuality::Medium);
     let mut hits = 0;
     for _ in 0..2000 {
-        let ray = random_ray(&mut rng, 10.0);
+        let ray = random_ray(rng, 10.0);
         assert_closest_agrees(&scene, owned.as_bvh(), &ray);
         hits += scene.brute_closest(&ray).is_some() as usize;
     }
     assert!(hits > 400, "{hits}");
     for scale in [1e-2, 1e3] {
-        let mut mesh = heightfield(&mut rng, 16, scale);
+        let mut mesh = heightfield(rng, 16, scale);
         mesh.crate_intersectors = true;
         let owned = build(&mesh, BuildQuality::Fast);
         for _ in 0..3000 {
-            let [a, b, _] = mesh.tris[rng.below(mesh.tris.len())];
-            let target = if rng.below(2) == 0 { a } else { (a + b) * 0.5 };
-            let far = [2.0, 40.0, 2000.0][rng.below(3)] * scale;
-            let o = target + rng.v(-far, far) + Vec3::Y * far;
+            let [a, b, _] = mesh.tris[rng.random_range(0..mesh.tris.len())];
+            let target = if rng.random_range(0..2) == 0 {
+                a
+            } else {
+                (a + b) * 0.5
+            };
+            let far = [2.0, 40.0, 2000.0][rng.random_range(0..3)] * scale;
+            let o = target + in_cube(rng, -far, far) + Vec3::Y * far;
             assert_closest_agrees(&mesh, owned.as_bvh(), &Ray::new(o, target - o));
         }
     }

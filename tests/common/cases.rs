@@ -38,6 +38,15 @@ pub fn unit_dvec(rng: &mut Rng) -> DVec3 {
     }
 }
 
+/// A vector uniform in the cube `[lo, hi)^3`.
+pub fn in_cube(rng: &mut Rng, lo: f32, hi: f32) -> Vec3 {
+    Vec3::new(
+        rng.random_range(lo..hi),
+        rng.random_range(lo..hi),
+        rng.random_range(lo..hi),
+    )
+}
+
 /// f32 to f64, exactly.
 pub fn d(v: Vec3) -> DVec3 {
     v.as_dvec3()
