@@ -862,6 +862,20 @@ fn heightfield(rng: &mut Rng, n: usize, scale: f32) -> Scene {
     }
 }
 
+/// A ray from above a [`heightfield`] of cell size `scale`, 2..2000 cells away, aimed exactly
+/// at a random triangle's vertex or edge midpoint (shared by up to six triangles).
+fn ray_at_shared_point(rng: &mut Rng, mesh: &Scene, scale: f32) -> Ray {
+    let [a, b, _] = mesh.tris[rng.random_range(0..mesh.tris.len())];
+    let target = if rng.random_range(0..2) == 0 {
+        a
+    } else {
+        (a + b) * 0.5
+    };
+    let far = [2.0, 40.0, 2000.0][rng.random_range(0..3)] * scale;
+    let o = target + in_cube(rng, -far, far) + Vec3::Y * far;
+    Ray::new(o, target - o)
+}
+
 #[test]
 fn rays_through_shared_vertices_and_edges() {
     // Up to six triangles meet at a vertex and their computed t differ in the last bits; the
@@ -875,15 +889,7 @@ fn rays_through_shared_vertices_and_edges() {
         bvh.validate(scene.count()).unwrap();
         let mut hits = 0;
         for _ in 0..8000 {
-            let [a, b, _] = scene.tris[rng.random_range(0..scene.tris.len())];
-            let target = if rng.random_range(0..2) == 0 {
-                a
-            } else {
-                (a + b) * 0.5
-            };
-            let far = [2.0, 40.0, 2000.0][rng.random_range(0..3)] * scale;
-            let o = target + in_cube(rng, -far, far) + Vec3::Y * far;
-            let ray = Ray::new(o, target - o);
+            let ray = ray_at_shared_point(rng, &scene, scale);
             assert_closest_agrees(&scene, bvh, &ray);
             hits += scene.brute_closest(&ray).is_some() as usize;
         }
@@ -911,15 +917,8 @@ fn crate_intersectors_agree_with_brute_force() {
         mesh.crate_intersectors = true;
         let owned = build(&mesh, BuildQuality::Fast);
         for _ in 0..3000 {
-            let [a, b, _] = mesh.tris[rng.random_range(0..mesh.tris.len())];
-            let target = if rng.random_range(0..2) == 0 {
-                a
-            } else {
-                (a + b) * 0.5
-            };
-            let far = [2.0, 40.0, 2000.0][rng.random_range(0..3)] * scale;
-            let o = target + in_cube(rng, -far, far) + Vec3::Y * far;
-            assert_closest_agrees(&mesh, owned.as_bvh(), &Ray::new(o, target - o));
+            let ray = ray_at_shared_point(rng, &mesh, scale);
+            assert_closest_agrees(&mesh, owned.as_bvh(), &ray);
         }
     }
 }
