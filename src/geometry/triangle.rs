@@ -1,6 +1,6 @@
 use super::ray::{in_interval, max_abs, normalize_scaled, pow2_inv_scale};
 use crate::{Hit, Ray};
-use glam::Vec3;
+use glam::{Vec3, Vec3Swizzles};
 
 /// Which ray/triangle test to use.
 ///
@@ -121,15 +121,56 @@ fn triangle_hit(
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WatertightRay {
-    kx: u8,
-    ky: u8,
-    kz: u8,
+    /// `(kx, ky, kz)` as one of the six swizzles, chosen once per ray.
+    perm: Perm,
     sx: f32,
     sy: f32,
     sz: f32,
     /// Power of two that converts the sheared-space `t` back to units of `dir`.
     t_scale: f32,
     valid: bool,
+}
+
+/// The axis permutation `(kx, ky, kz)` of a [`WatertightRay`]: one of the six orders of
+/// `(x, y, z)`, so that a vertex is permuted by one swizzle instead of three per-axis choices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Perm {
+    Xyz,
+    Xzy,
+    Yxz,
+    Yzx,
+    Zxy,
+    Zyx,
+}
+
+impl Perm {
+    /// The permutation for `kz` (0 = x, 1 = y, otherwise z), `(kx, ky)` the next two axes in
+    /// cyclic order, swapped when `swap`.
+    #[inline]
+    fn new(kz: u8, swap: bool) -> Self {
+        match (kz, swap) {
+            (0, false) => Perm::Yzx,
+            (0, true) => Perm::Zyx,
+            (1, false) => Perm::Zxy,
+            (1, true) => Perm::Xzy,
+            (_, false) => Perm::Xyz,
+            (_, true) => Perm::Yxz,
+        }
+    }
+
+    /// The three vertices permuted to `(kx, ky, kz)`: one branch (the same for every triangle
+    /// of a ray) instead of one per coordinate.
+    #[inline(always)]
+    fn apply(self, [a, b, c]: [Vec3; 3]) -> [Vec3; 3] {
+        match self {
+            Perm::Xyz => [a, b, c],
+            Perm::Xzy => [a.xzy(), b.xzy(), c.xzy()],
+            Perm::Yxz => [a.yxz(), b.yxz(), c.yxz()],
+            Perm::Yzx => [a.yzx(), b.yzx(), c.yzx()],
+            Perm::Zxy => [a.zxy(), b.zxy(), c.zxy()],
+            Perm::Zyx => [a.zyx(), b.zyx(), c.zyx()],
+        }
+    }
 }
 
 /// Component `k` (0 = x, 1 = y, otherwise z) of `v`, without indexing.
@@ -177,25 +218,18 @@ impl WatertightRay {
         let mut kx = if kz == 2 { 0 } else { kz + 1 };
         let mut ky = if kx == 2 { 0 } else { kx + 1 };
         let dz = axis(d, kz);
-        if dz < 0.0 {
+        let swap = dz < 0.0;
+        if swap {
             core::mem::swap(&mut kx, &mut ky);
         }
         Self {
-            kx,
-            ky,
-            kz,
+            perm: Perm::new(kz, swap),
             sx: axis(d, kx) / dz,
             sy: axis(d, ky) / dz,
             sz: 1.0 / dz,
             t_scale: sd,
             valid,
         }
-    }
-
-    /// The vertex relative to the ray origin, permuted to (kx, ky, kz).
-    #[inline(always)]
-    fn permute(&self, p: Vec3) -> Vec3 {
-        Vec3::new(axis(p, self.kx), axis(p, self.ky), axis(p, self.kz))
     }
 }
 
@@ -238,9 +272,8 @@ pub fn ray_triangle_pre(pre: &WatertightRay, ray: &Ray, a: Vec3, b: Vec3, c: Vec
         return None;
     }
     let o = ray.origin;
-    let pa = pre.permute(a - o);
-    let pb = pre.permute(b - o);
-    let pc = pre.permute(c - o);
+    // The vertices relative to the ray origin, permuted to (kx, ky, kz).
+    let [pa, pb, pc] = pre.perm.apply([a - o, b - o, c - o]);
     // Shear and scale (Woop et al., eq. 3); z is kept unsheared until needed.
     let (ax, ay) = (pa.x - pre.sx * pa.z, pa.y - pre.sy * pa.z);
     let (bx, by) = (pb.x - pre.sx * pb.z, pb.y - pre.sy * pb.z);
