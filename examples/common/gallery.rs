@@ -2,10 +2,6 @@
 //! per-pixel renderer (for images that are not plain radiance, such as a depth heat map), and
 //! closed boxes of triangles for glass blocks and slabs.
 
-use std::time::Instant;
-
-use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 use whitted::trace::{
     encode_srgb8, Camera, Material, OwnedScene, PreparedScene, TraceOptions, TraceStats, Triangle,
 };
@@ -69,40 +65,14 @@ pub fn render_pixels(
     height: u32,
     f: impl Fn(u32, u32, &mut TraceStats) -> Vec3 + Sync,
 ) -> Rendered {
-    let start = Instant::now();
-    let bar = ProgressBar::new(height as u64).with_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows, {elapsed} elapsed")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    bar.set_message("rendering");
-    let mut rgb = vec![0.0f32; 3 * width as usize * height as usize];
-    let stats = rgb
-        .par_chunks_mut(3 * width as usize)
-        .enumerate()
-        .progress_with(bar.clone())
-        .map(|(y, row)| {
-            let mut total = TraceStats::default();
-            for (x, px) in row.chunks_exact_mut(3).enumerate() {
-                let mut s = TraceStats::default();
-                let c = f(x as u32, y as u32, &mut s);
-                px.copy_from_slice(&c.to_array());
-                total.merge(&s);
-            }
-            total
-        })
-        .reduce(TraceStats::default, |mut a, b| {
-            a.merge(&b);
-            a
-        });
-    bar.finish_and_clear();
-    Rendered {
-        width,
-        height,
-        rgb,
-        stats,
-        seconds: start.elapsed().as_secs_f64(),
-    }
+    super::render_by_rows(width, height, |y, row, total| {
+        for (x, px) in row.chunks_exact_mut(3).enumerate() {
+            let mut s = TraceStats::default();
+            let c = f(x as u32, y, &mut s);
+            px.copy_from_slice(&c.to_array());
+            total.merge(&s);
+        }
+    })
 }
 
 /// Lays rows of panels out in one image: `gap` pixels of [`GAP_COLOR`] between and around the

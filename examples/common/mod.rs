@@ -20,13 +20,12 @@ pub struct Rendered {
     pub seconds: f64,
 }
 
-/// Renders the image row by row on all of rayon's threads, showing progress on stderr.
-pub fn render(
-    ps: &PreparedScene<'_>,
-    camera: &Camera,
-    opts: &TraceOptions,
+/// Renders the image row by row on all of rayon's threads with a progress bar on stderr:
+/// `row(y, rgb, stats)` fills one row of linear RGB and adds its rays into `stats`.
+pub fn render_by_rows(
     width: u32,
     height: u32,
+    row: impl Fn(u32, &mut [f32], &mut TraceStats) + Sync,
 ) -> Rendered {
     let start = Instant::now();
     let bar = ProgressBar::new(height as u64).with_style(
@@ -42,20 +41,9 @@ pub fn render(
         .par_chunks_mut(3 * width as usize)
         .enumerate()
         .progress_with(bar.clone())
-        .map(|(y, row)| {
+        .map(|(y, px)| {
             let mut s = TraceStats::default();
-            render_rows(
-                ps,
-                camera,
-                opts,
-                width,
-                height,
-                y as u32,
-                y as u32 + 1,
-                row,
-                &mut s,
-            )
-            .expect("render");
+            row(y as u32, px, &mut s);
             s
         })
         .reduce(TraceStats::default, |mut a, b| {
@@ -70,6 +58,19 @@ pub fn render(
         stats,
         seconds: start.elapsed().as_secs_f64(),
     }
+}
+
+/// Renders the image through a pinhole camera, one ray per pixel centre.
+pub fn render(
+    ps: &PreparedScene<'_>,
+    camera: &Camera,
+    opts: &TraceOptions,
+    width: u32,
+    height: u32,
+) -> Rendered {
+    render_by_rows(width, height, |y, px, s| {
+        render_rows(ps, camera, opts, width, height, y, y + 1, px, s).expect("render");
+    })
 }
 
 /// Writes linear RGB floats as an 8-bit sRGB PNG.
@@ -115,47 +116,19 @@ pub fn render_sampled(
     width: u32,
     height: u32,
 ) -> Rendered {
-    let start = Instant::now();
-    let bar = ProgressBar::new(height as u64).with_style(
-        ProgressStyle::with_template(
-            "{msg} [{bar:40}] {pos}/{len} rows, {elapsed} elapsed, eta {eta}",
+    render_by_rows(width, height, |y, px, st| {
+        whitted::trace::render_rows_sampled(
+            ps,
+            lens,
+            opts,
+            sampling,
+            width,
+            height,
+            y,
+            y + 1,
+            px,
+            st,
         )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_message("rendering");
-    let mut rgb = vec![0.0f32; 3 * width as usize * height as usize];
-    let stats = rgb
-        .par_chunks_mut(3 * width as usize)
-        .enumerate()
-        .progress_with(bar.clone())
-        .map(|(y, row)| {
-            let mut s = TraceStats::default();
-            whitted::trace::render_rows_sampled(
-                ps,
-                lens,
-                opts,
-                sampling,
-                width,
-                height,
-                y as u32,
-                y as u32 + 1,
-                row,
-                &mut s,
-            )
-            .expect("render");
-            s
-        })
-        .reduce(TraceStats::default, |mut a, b| {
-            a.merge(&b);
-            a
-        });
-    bar.finish_and_clear();
-    Rendered {
-        width,
-        height,
-        rgb,
-        stats,
-        seconds: start.elapsed().as_secs_f64(),
-    }
+        .expect("render");
+    })
 }
