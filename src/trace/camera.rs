@@ -230,6 +230,15 @@ pub fn render_rows(
     out: &mut [f32],
     stats: &mut TraceStats,
 ) -> Result<(), TraceError> {
+    check_rows(width, height, y0, y1, out)?;
+    fill_rows(width, y0, y1, out, |x, y| {
+        trace(ps, &camera.pixel_ray(x, y, width, height), opts, stats)
+    })
+}
+
+/// [`TraceError::BadBuffer`] unless `out` holds exactly rows `y0..y1` of a `width × height`
+/// RGB image.
+fn check_rows(width: u32, height: u32, y0: u32, y1: u32, out: &[f32]) -> Result<(), TraceError> {
     let rows = y1.checked_sub(y0).ok_or(TraceError::BadBuffer)?;
     let expected = (width as usize)
         .checked_mul(rows as usize)
@@ -237,10 +246,22 @@ pub fn render_rows(
     if y1 > height || width == 0 || expected != Some(out.len()) {
         return Err(TraceError::BadBuffer);
     }
+    Ok(())
+}
+
+/// Fills rows `y0..y1` (checked by [`check_rows`]) pixel by pixel, row-major, with
+/// `pixel(x, y)`.
+fn fill_rows(
+    width: u32,
+    y0: u32,
+    y1: u32,
+    out: &mut [f32],
+    mut pixel: impl FnMut(u32, u32) -> Result<Vec3, TraceError>,
+) -> Result<(), TraceError> {
     let mut pixels = out.chunks_exact_mut(3);
     for y in y0..y1 {
         for x in 0..width {
-            let c = trace(ps, &camera.pixel_ray(x, y, width, height), opts, stats)?;
+            let c = pixel(x, y)?;
             if let Some(px) = pixels.next() {
                 px.copy_from_slice(&c.to_array());
             }
@@ -282,36 +303,24 @@ pub fn render_rows_sampled(
     out: &mut [f32],
     stats: &mut TraceStats,
 ) -> Result<(), TraceError> {
-    let rows = y1.checked_sub(y0).ok_or(TraceError::BadBuffer)?;
-    let expected = (width as usize)
-        .checked_mul(rows as usize)
-        .and_then(|n| n.checked_mul(3));
-    if y1 > height || width == 0 || expected != Some(out.len()) {
-        return Err(TraceError::BadBuffer);
-    }
+    check_rows(width, height, y0, y1, out)?;
     let spp = sampling.samples_per_pixel;
     if spp == 0 {
         return Err(TraceError::InvalidParameter);
     }
     let (w, h) = (width as f32, height as f32);
-    let mut pixels = out.chunks_exact_mut(3);
-    for y in y0..y1 {
-        for x in 0..width {
-            let index = u64::from(y) * u64::from(width) + u64::from(x);
-            let mut sampler = Sampler::new(sampling.seed, index);
-            let mut sum = Vec3::ZERO;
-            for _ in 0..spp {
-                let (jx, jy) = sampler.next_2d();
-                let (lu, lv) = sampler.next_2d();
-                let sx = 2.0 * ((x as f32 + jx) / w) - 1.0;
-                let sy = 1.0 - 2.0 * ((y as f32 + jy) / h);
-                let ray = lens.ray(sx, sy, lu, lv);
-                sum += trace_sampled(ps, &ray, opts, &mut sampler, stats)?;
-            }
-            if let Some(px) = pixels.next() {
-                px.copy_from_slice(&(sum / spp as f32).to_array());
-            }
+    fill_rows(width, y0, y1, out, |x, y| {
+        let index = u64::from(y) * u64::from(width) + u64::from(x);
+        let mut sampler = Sampler::new(sampling.seed, index);
+        let mut sum = Vec3::ZERO;
+        for _ in 0..spp {
+            let (jx, jy) = sampler.next_2d();
+            let (lu, lv) = sampler.next_2d();
+            let sx = 2.0 * ((x as f32 + jx) / w) - 1.0;
+            let sy = 1.0 - 2.0 * ((y as f32 + jy) / h);
+            let ray = lens.ray(sx, sy, lu, lv);
+            sum += trace_sampled(ps, &ray, opts, &mut sampler, stats)?;
         }
-    }
-    Ok(())
+        Ok(sum / spp as f32)
+    })
 }
