@@ -23,8 +23,8 @@ mod common;
 use argh::FromArgs;
 use common::gallery::{compose, finish, matte, panel};
 use whitted::trace::{
-    Background, Camera, Checker, Light, Material, OwnedScene, Plane, Sphere, SurfaceFresnel,
-    TraceOptions, Triangle,
+    Camera, Checker, Light, Material, OwnedScene, Plane, Sphere, SurfaceFresnel, TraceOptions,
+    Triangle,
 };
 use whitted::Vec3;
 
@@ -115,12 +115,7 @@ fn scene() -> OwnedScene {
         intensity: Vec3::splat(0.8),
     });
     s.ambient = Vec3::splat(0.2);
-    s.background = Background::gradient(
-        Vec3::new(0.9, 0.93, 1.0),
-        Vec3::new(0.25, 0.45, 0.95),
-        Vec3::Y,
-        0.6,
-    );
+    s.background = common::gallery::sky();
     s.build();
     s
 }

@@ -26,8 +26,7 @@ mod common;
 use argh::FromArgs;
 use common::gallery::{add_box, compose, finish, matte, panel};
 use whitted::trace::{
-    Background, Camera, Checker, Light, Material, OwnedScene, Plane, Sphere, SurfaceFresnel,
-    TraceOptions,
+    Camera, Checker, Light, Material, OwnedScene, Plane, Sphere, SurfaceFresnel, TraceOptions,
 };
 use whitted::Vec3;
 
@@ -43,15 +42,6 @@ struct Args {
     /// rays per pixel along each axis (ss x ss box filter, default 2)
     #[argh(option, default = "2")]
     ss: u32,
-}
-
-fn sky() -> Background {
-    Background::gradient(
-        Vec3::new(0.9, 0.93, 1.0),
-        Vec3::new(0.25, 0.45, 0.95),
-        Vec3::Y,
-        0.6,
-    )
 }
 
 /// A glass sphere in front of a checkered wall on a checkered floor.
@@ -100,7 +90,7 @@ fn sphere_scene(glass: Material) -> OwnedScene {
         intensity: Vec3::splat(0.75),
     });
     s.ambient = Vec3::splat(0.2);
-    s.background = sky();
+    s.background = common::gallery::sky();
     s.build();
     s
 }
@@ -141,7 +131,7 @@ fn table_scene() -> OwnedScene {
         intensity: Vec3::splat(0.75),
     });
     s.ambient = Vec3::splat(0.2);
-    s.background = sky();
+    s.background = common::gallery::sky();
     s.build();
     s
 }

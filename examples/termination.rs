@@ -28,8 +28,7 @@ use common::gallery::{compose, downsample, finish, matte, panel, render_pixels};
 use common::Rendered;
 use rand::{RngExt, SeedableRng};
 use whitted::trace::{
-    trace, Background, Camera, Checker, Light, Material, OwnedScene, Plane, Sphere, Termination,
-    TraceOptions,
+    trace, Camera, Checker, Light, Material, OwnedScene, Plane, Sphere, Termination, TraceOptions,
 };
 use whitted::Vec3;
 
@@ -108,12 +107,7 @@ fn scene(bubbles: usize, seed: u64) -> OwnedScene {
         intensity: Vec3::splat(0.8),
     });
     s.ambient = Vec3::splat(0.2);
-    s.background = Background::gradient(
-        Vec3::new(0.9, 0.93, 1.0),
-        Vec3::new(0.25, 0.45, 0.95),
-        Vec3::Y,
-        0.6,
-    );
+    s.background = common::gallery::sky();
     s.build();
     s
 }

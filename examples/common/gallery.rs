@@ -3,7 +3,8 @@
 //! closed boxes of triangles for glass blocks and slabs.
 
 use whitted::trace::{
-    encode_srgb8, Camera, Material, OwnedScene, PreparedScene, TraceOptions, TraceStats, Triangle,
+    encode_srgb8, Background, Camera, Material, OwnedScene, PreparedScene, TraceOptions,
+    TraceStats, Triangle,
 };
 use whitted::Vec3;
 
@@ -196,4 +197,14 @@ pub fn matte(color: Vec3, k_d: f32, k_a: f32) -> Material {
         k_a,
         ..Material::diffuse(color)
     }
+}
+
+/// The gallery's daylight sky: a pale horizon under a blue zenith.
+pub fn sky() -> Background {
+    Background::gradient(
+        Vec3::new(0.9, 0.93, 1.0),
+        Vec3::new(0.25, 0.45, 0.95),
+        Vec3::Y,
+        0.6,
+    )
 }
