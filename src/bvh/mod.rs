@@ -24,6 +24,7 @@ mod aabb;
 #[cfg(feature = "obvhs")]
 mod build;
 mod node;
+mod node4;
 mod traverse;
 mod validate;
 
@@ -31,4 +32,5 @@ pub use aabb::{inv_dir, ray_aabb, SLAB_FAR_SCALE};
 #[cfg(feature = "obvhs")]
 pub use build::{build_bvh, BuildQuality, OwnedBvh};
 pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
+pub use node4::{Bvh4Node, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};
 pub use traverse::{Bvh, PRUNE_MARGIN};

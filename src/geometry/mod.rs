@@ -12,6 +12,7 @@ mod plane;
 mod ray;
 mod sphere;
 mod triangle;
+mod triangle4;
 
 pub use hit::Hit;
 pub use offset::{offset_along_normal, offset_ray_origin};
@@ -21,3 +22,4 @@ pub use sphere::{ray_sphere, ray_sphere_naive, SphereTest};
 pub use triangle::{
     ray_triangle, ray_triangle_fast, ray_triangle_pre, TriangleTest, WatertightRay,
 };
+pub use triangle4::Triangle4;
