@@ -22,7 +22,7 @@ use whitted::trace::{
 };
 use whitted::{
     fresnel_dielectric, ray_sphere, ray_sphere_naive, ray_triangle, ray_triangle_fast,
-    ray_triangle_pre, schlick, Ray, Vec3, WatertightRay,
+    ray_triangle_pre, schlick, Ray, Triangle4, Vec3, WatertightRay,
 };
 
 /// Size of every timing batch (a power of two: the benches cycle through it with a mask).
@@ -589,6 +589,54 @@ mod bench_triangles {
             i = (i + 1) & (BATCH - 1);
             let (ray, [a, bb, c]) = black_box(&cases[i]);
             black_box(ray_triangle_fast(ray, *a, *bb, *c))
+        });
+    }
+
+    /// A BVH leaf: one ray against four triangles (its own case's and three others), as four
+    /// triangles for the scalar loop and as one `Triangle4` block.
+    fn blocks() -> Vec<(WatertightRay, Ray, [[Vec3; 3]; 4], Triangle4)> {
+        let cases = batch();
+        (0..BATCH)
+            .map(|i| {
+                let ray = cases[i].0;
+                let tris: [[Vec3; 3]; 4] =
+                    std::array::from_fn(|k| cases[(i + 97 * k) & (BATCH - 1)].1);
+                let block =
+                    Triangle4::new(&std::array::from_fn::<_, 4, _>(|k| (k as u32, tris[k])));
+                (WatertightRay::new(&ray), ray, tris, block)
+            })
+            .collect()
+    }
+
+    /// Four `ray_triangle_pre` calls, `t_max` shrinking to each hit (per iteration: 4 triangles).
+    #[divan::bench]
+    fn watertight_4_triangles_scalar(b: divan::Bencher) {
+        let cases = blocks();
+        let mut i = 0;
+        b.bench_local(|| {
+            i = (i + 1) & (BATCH - 1);
+            let (pre, ray, tris, _) = black_box(&cases[i]);
+            let mut r = *ray;
+            let mut best = None;
+            for (lane, [a, bb, c]) in tris.iter().enumerate() {
+                if let Some(h) = ray_triangle_pre(pre, &r, *a, *bb, *c) {
+                    r.t_max = h.t;
+                    best = Some((lane, h));
+                }
+            }
+            black_box(best)
+        });
+    }
+
+    /// One `Triangle4::closest` on the same four triangles (bit-identical result).
+    #[divan::bench]
+    fn watertight_4_triangles_simd(b: divan::Bencher) {
+        let cases = blocks();
+        let mut i = 0;
+        b.bench_local(|| {
+            i = (i + 1) & (BATCH - 1);
+            let (pre, ray, _, block) = black_box(&cases[i]);
+            black_box(block.closest(pre, ray))
         });
     }
 }

@@ -68,6 +68,10 @@ fn optics_and_intersections_never_allocate() {
         for h in hits.into_iter().flatten() {
             sink += h.t;
         }
+        let block = Triangle4::new(&[(0, [n, -n, Vec3::X]), (1, [Vec3::ZERO, d, n])]);
+        let pre = WatertightRay::new(&ray);
+        sink += block.closest(&pre, &ray).map_or(0.0, |(_, h)| h.t);
+        sink += block.any(&pre, &ray) as u8 as f32;
         let c = d.dot(n).abs();
         sink += reflect(d, n).x + refract(d, n, n1, n2).map_or(0.0, |t| t.y);
         sink += critical_angle(n1, n2).unwrap_or(0.0);

@@ -78,7 +78,7 @@ fn triangle_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
 
 /// Finish a triangle hit: interval test, barycentric point `w a + u b + v c`, normal.
 #[inline]
-fn triangle_hit(
+pub(crate) fn triangle_hit(
     ray: &Ray,
     t: f32,
     (u, v, w): (f32, f32, f32),
@@ -122,19 +122,19 @@ fn triangle_hit(
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WatertightRay {
     /// `(kx, ky, kz)` as one of the six swizzles, chosen once per ray.
-    perm: Perm,
-    sx: f32,
-    sy: f32,
-    sz: f32,
+    pub(crate) perm: Perm,
+    pub(crate) sx: f32,
+    pub(crate) sy: f32,
+    pub(crate) sz: f32,
     /// Power of two that converts the sheared-space `t` back to units of `dir`.
-    t_scale: f32,
-    valid: bool,
+    pub(crate) t_scale: f32,
+    pub(crate) valid: bool,
 }
 
 /// The axis permutation `(kx, ky, kz)` of a [`WatertightRay`]: one of the six orders of
 /// `(x, y, z)`, so that a vertex is permuted by one swizzle instead of three per-axis choices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Perm {
+pub(crate) enum Perm {
     Xyz,
     Xzy,
     Yxz,

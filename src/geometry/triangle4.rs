@@ -1,6 +1,8 @@
 //! Four triangles in structure-of-arrays lanes, tested against one ray at once.
 
-use glam::Vec3;
+use super::triangle::{ray_triangle_pre, triangle_hit, Perm, WatertightRay};
+use crate::{Hit, Ray};
+use glam::{BVec4A, Vec3, Vec4};
 
 /// Four triangles `(a, b, c)` in structure-of-arrays lanes (160 bytes, 16-byte aligned):
 /// `a[axis][lane]` and so on, with `ids[lane]` the primitive id of each lane, or
@@ -101,5 +103,310 @@ impl Triangle4 {
             ))
         };
         Some((id, [v(&self.a)?, v(&self.b)?, v(&self.c)?]))
+    }
+
+    /// The nearest hit of `ray` among the used lanes, with its lane: exactly (bit for bit,
+    /// the first lane on equal `t`) what testing the lanes in order with
+    /// [`ray_triangle_pre`] returns, shrinking `t_max` to each hit:
+    ///
+    /// ```
+    /// use whitted::{ray_triangle_pre, Ray, Triangle4, Vec3, WatertightRay};
+    /// let tri = |z: f32| [Vec3::new(0.0, 0.0, z), Vec3::new(1.0, 0.0, z), Vec3::new(0.0, 1.0, z)];
+    /// let block = Triangle4::new(&[(10, tri(-4.0)), (11, tri(-2.5)), (12, tri(-3.0))]);
+    /// let ray = Ray::new(Vec3::new(0.25, 0.5, 0.0), -Vec3::Z);
+    /// let pre = WatertightRay::new(&ray);
+    /// let (lane, hit) = block.closest(&pre, &ray).unwrap();
+    /// assert_eq!((lane, block.ids[lane], hit.t, hit.u, hit.v), (1, 11, 2.5, 0.25, 0.5));
+    /// assert_eq!(hit.point, Vec3::new(0.25, 0.5, -2.5));
+    /// // The same as the sequential scalar loop.
+    /// let mut r = ray;
+    /// let mut best = None;
+    /// for lane in 0..4 {
+    ///     if let Some((_, [a, b, c])) = block.lane(lane) {
+    ///         if let Some(h) = ray_triangle_pre(&pre, &r, a, b, c) {
+    ///             r.t_max = h.t;
+    ///             best = Some((lane, h));
+    ///         }
+    ///     }
+    /// }
+    /// assert_eq!(best, Some((lane, hit)));
+    /// ```
+    ///
+    /// The sheared-space part of the watertight test (Woop, Benthin and Wald, "Watertight
+    /// Ray/Triangle Intersection", JCGT 2(1), 2013) runs on all four lanes at once in
+    /// `glam::Vec4` (SSE2, NEON or scalar: the same IEEE operations in the same order as the
+    /// scalar test, so the same bits on every target). A lane the scalar test would send to
+    /// its f64 fallback (an edge function, `det` or `t` zero, subnormal or not finite, which
+    /// includes every lane with a non-finite vertex) is handed to [`ray_triangle_pre`]
+    /// itself. `None` for an invalid ray, a miss, or an empty block.
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+    #[inline]
+    pub fn closest(&self, pre: &WatertightRay, ray: &Ray) -> Option<(usize, Hit)> {
+        if !pre.valid {
+            return None;
+        }
+        let lanes = self.lanes(pre, ray);
+        if lanes.fast | lanes.fallback == 0 {
+            return None;
+        }
+        let mut r = *ray;
+        let mut best = None;
+        for lane in 0..4 {
+            if let Some(h) = self.finish(&lanes, lane, pre, &r) {
+                r.t_max = h.t;
+                best = Some((lane, h));
+            }
+        }
+        best
+    }
+
+    /// True when `ray` hits some used lane: `closest(pre, ray).is_some()`, stopping at the
+    /// first hit.
+    ///
+    /// ```
+    /// use whitted::{Ray, Triangle4, Vec3, WatertightRay};
+    /// let block = Triangle4::new(&[(0, [Vec3::ZERO, Vec3::X, Vec3::Y])]);
+    /// let down = Ray::new(Vec3::new(0.25, 0.25, 1.0), -Vec3::Z);
+    /// assert!(block.any(&WatertightRay::new(&down), &down));
+    /// // Through the shared vertex at the origin, axis-aligned: the exact f64 path decides.
+    /// let corner = Ray::new(Vec3::new(0.0, 0.0, 1.0), -Vec3::Z);
+    /// assert!(block.any(&WatertightRay::new(&corner), &corner));
+    /// let short = Ray::segment(down.origin, down.dir, 0.0, 1.0); // the hit is at t = 1
+    /// assert!(!block.any(&WatertightRay::new(&short), &short));
+    /// assert!(!Triangle4::EMPTY.any(&WatertightRay::new(&down), &down));
+    /// ```
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+    #[inline]
+    pub fn any(&self, pre: &WatertightRay, ray: &Ray) -> bool {
+        if !pre.valid {
+            return false;
+        }
+        let lanes = self.lanes(pre, ray);
+        if lanes.fast | lanes.fallback == 0 {
+            return false;
+        }
+        (0..4).any(|lane| self.finish(&lanes, lane, pre, ray).is_some())
+    }
+
+    /// The scalar ending of lane `lane` against `ray` (whose `t_max` may have shrunk since
+    /// [`Self::lanes`]): [`ray_triangle_pre`] itself for a fallback lane, the scalar
+    /// [`triangle_hit`] (interval, normal, point) for a fast lane, `None` otherwise.
+    #[inline(always)]
+    fn finish(&self, lanes: &Lanes, lane: usize, pre: &WatertightRay, ray: &Ray) -> Option<Hit> {
+        let bit = 1u32 << (lane & 3);
+        if (lanes.fast | lanes.fallback) & bit == 0 {
+            return None;
+        }
+        let (_, tri) = self.lane(lane)?;
+        if lanes.fallback & bit != 0 {
+            let [a, b, c] = tri;
+            return ray_triangle_pre(pre, ray, a, b, c);
+        }
+        let t = *lanes.t.get(lane)?;
+        let uvw = (
+            *lanes.u.get(lane)?,
+            *lanes.v.get(lane)?,
+            *lanes.w.get(lane)?,
+        );
+        triangle_hit(ray, t, uvw, tri)
+    }
+
+    /// The four lanes' sheared-space test, operation for operation the f32 part of
+    /// [`ray_triangle_pre`]: which lanes end on the fast path (inside, `t` in the ray's
+    /// interval) and which need the scalar test (its f64 fallback).
+    #[inline(always)]
+    fn lanes(&self, pre: &WatertightRay, ray: &Ray) -> Lanes {
+        let o = ray.origin;
+        // The vertices relative to the ray origin (rows x, y, z), then the rows permuted to
+        // (kx, ky, kz): the scalar code's `perm.apply([a - o, b - o, c - o])`.
+        let rel = |p: &[[f32; 4]; 3]| {
+            let [x, y, z] = *p;
+            perm_rows(
+                pre.perm,
+                [
+                    Vec4::from_array(x) - Vec4::splat(o.x),
+                    Vec4::from_array(y) - Vec4::splat(o.y),
+                    Vec4::from_array(z) - Vec4::splat(o.z),
+                ],
+            )
+        };
+        let [pax, pay, paz] = rel(&self.a);
+        let [pbx, pby, pbz] = rel(&self.b);
+        let [pcx, pcy, pcz] = rel(&self.c);
+        let (sx, sy, sz) = (
+            Vec4::splat(pre.sx),
+            Vec4::splat(pre.sy),
+            Vec4::splat(pre.sz),
+        );
+        // Shear (Woop et al., eq. 3).
+        let (ax, ay) = (pax - sx * paz, pay - sy * paz);
+        let (bx, by) = (pbx - sx * pbz, pby - sy * pbz);
+        let (cx, cy) = (pcx - sx * pcz, pcy - sy * pcz);
+        // Edge functions (eq. 4).
+        let eu = cx * by - cy * bx;
+        let ev = ax * cy - ay * cx;
+        let ew = bx * ay - by * ax;
+        let normal3 = is_normal(eu) & is_normal(ev) & is_normal(ew);
+        let zero = Vec4::ZERO;
+        let mixed = (eu.cmplt(zero) | ev.cmplt(zero) | ew.cmplt(zero))
+            & (eu.cmpgt(zero) | ev.cmpgt(zero) | ew.cmpgt(zero));
+        let det = eu + ev + ew;
+        let (az, bz, cz) = (sz * paz, sz * pbz, sz * pcz);
+        let tt = eu * az + ev * bz + ew * cz;
+        let gate = is_normal(det) & (is_normal(tt) | tt.cmpeq(zero));
+        let rcp = Vec4::ONE / det;
+        let t = tt * rcp * Vec4::splat(pre.t_scale);
+        let inside = t.cmpgt(Vec4::splat(ray.t_min)) & t.cmplt(Vec4::splat(ray.t_max));
+        let [i0, i1, i2, i3] = self.ids;
+        let used = BVec4A::new(
+            i0 != u32::MAX,
+            i1 != u32::MAX,
+            i2 != u32::MAX,
+            i3 != u32::MAX,
+        );
+        // Scalar: all three normal -> mixed signs miss, else det/tt gate -> fast, else f64.
+        // A non-finite vertex (or `v - o` overflowing) makes two edge functions non-finite,
+        // so such a lane always lands in `fallback`, where `ray_triangle_pre` rejects it.
+        let fast = used & normal3 & !mixed & gate & inside;
+        let fallback = used & !(normal3 & (mixed | gate));
+        Lanes {
+            fast: fast.bitmask(),
+            fallback: fallback.bitmask(),
+            t: t.to_array(),
+            u: (ev * rcp).to_array(),
+            v: (ew * rcp).to_array(),
+            w: (eu * rcp).to_array(),
+        }
+    }
+
+    /// Bitmasks (bit = lane) of the lanes that [`Self::closest`] ends on the fast path and of
+    /// those it hands to the scalar test; for tests only.
+    #[cfg(test)]
+    fn lane_masks(&self, pre: &WatertightRay, ray: &Ray) -> (u32, u32) {
+        let l = self.lanes(pre, ray);
+        (l.fast, l.fallback)
+    }
+}
+
+/// The result of [`Triangle4::lanes`]: lane bitmasks and the fast lanes' `t`, `u`, `v`, `w`.
+struct Lanes {
+    /// Lanes inside all three edges with `t` in the ray's interval, on the f32 path.
+    fast: u32,
+    /// Used lanes that the scalar test would finish in f64.
+    fallback: u32,
+    t: [f32; 4],
+    u: [f32; 4],
+    v: [f32; 4],
+    w: [f32; 4],
+}
+
+/// `f32::is_normal` per lane: `MIN_POSITIVE <= |x| < inf` (false for NaN).
+#[inline(always)]
+fn is_normal(x: Vec4) -> BVec4A {
+    let m = x.abs();
+    m.cmpge(Vec4::splat(f32::MIN_POSITIVE)) & m.cmplt(Vec4::splat(f32::INFINITY))
+}
+
+/// The rows `[x, y, z]` of four vectors in the order `(kx, ky, kz)` of `perm`: the SoA form
+/// of [`Perm::apply`].
+#[inline(always)]
+fn perm_rows(perm: Perm, [x, y, z]: [Vec4; 3]) -> [Vec4; 3] {
+    match perm {
+        Perm::Xyz => [x, y, z],
+        Perm::Xzy => [x, z, y],
+        Perm::Yxz => [y, x, z],
+        Perm::Yzx => [y, z, x],
+        Perm::Zxy => [z, x, y],
+        Perm::Zyx => [z, y, x],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values that stress every branch of the gate: signed zeros, subnormals, huge, tiny,
+    /// non-finite, and small dyadics for exact coincidences.
+    const NASTY: [f32; 20] = [
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        0.5,
+        2.0,
+        -3.0,
+        1e-40,
+        -1e-42,
+        f32::MIN_POSITIVE,
+        1e-30,
+        -1e30,
+        1e30,
+        f32::MAX,
+        -f32::MAX,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        1e20,
+        -1e-20,
+    ];
+
+    struct XorShift(u64);
+    impl XorShift {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+        /// A nasty value or, half the time, a dyadic in `[-4, 4)`.
+        fn value(&mut self) -> f32 {
+            let i = self.next();
+            if i & 1 == 0 {
+                return ((i >> 8) % 64) as f32 / 8.0 - 4.0;
+            }
+            NASTY[((i >> 8) % NASTY.len() as u64) as usize]
+        }
+        fn vec(&mut self) -> Vec3 {
+            Vec3::new(self.value(), self.value(), self.value())
+        }
+    }
+
+    #[test]
+    fn non_finite_and_unused_lanes_are_routed_as_the_scalar_test_requires() {
+        let mut rng = XorShift(0x9E37_79B9_7F4A_7C15);
+        let (mut non_finite, mut fallback, mut fast) = (0u32, 0u32, 0u32);
+        for _ in 0..50_000 {
+            let ray = Ray::new(rng.vec(), rng.vec());
+            let pre = WatertightRay::new(&ray);
+            if !pre.valid {
+                continue;
+            }
+            let mut block = Triangle4::EMPTY;
+            for lane in 0..4 {
+                block.set_lane(lane, lane as u32, [rng.vec(), rng.vec(), rng.vec()]);
+            }
+            let used = (rng.next() & 15) as u32;
+            for lane in 0..4 {
+                if used & (1 << lane) == 0 {
+                    block.ids[lane] = u32::MAX;
+                }
+            }
+            let (f, fb) = block.lane_masks(&pre, &ray);
+            assert_eq!(f & fb, 0, "a lane on both paths");
+            assert_eq!((f | fb) & !used, 0, "an unused lane was tested: {block:?}");
+            for lane in 0..4 {
+                let bit = 1 << lane;
+                if let Some((_, [a, b, c])) = block.lane(lane) {
+                    if !(a.is_finite() && b.is_finite() && c.is_finite()) {
+                        non_finite += 1;
+                        assert_ne!(fb & bit, 0, "non-finite lane {lane} not in the fallback");
+                    }
+                }
+                fallback += (fb & bit != 0) as u32;
+                fast += (f & bit != 0) as u32;
+            }
+        }
+
+        assert!(non_finite > 10_000 && fallback > non_finite && fast > 500);
     }
 }
