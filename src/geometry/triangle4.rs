@@ -371,6 +371,22 @@ mod tests {
         }
     }
 
+    /// Calls the no-panic-annotated functions on opaque input, so the `--cfg whitted_no_panic`
+    /// build has to prove them.
+    #[test]
+    fn closest_and_any_run_on_opaque_input() {
+        use core::hint::black_box;
+        let tri = |z: f32| [Vec3::new(0.0, 0.0, z), Vec3::X.with_z(z), Vec3::Y.with_z(z)];
+        let block = black_box(Triangle4::new(&[(3, tri(-2.0)), (4, tri(-1.0))]));
+        let ray = black_box(Ray::new(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z));
+        let pre = WatertightRay::new(&ray);
+        let (lane, hit) = block.closest(&pre, &ray).unwrap();
+        assert_eq!((lane, hit.t, hit.u, hit.v), (1, 1.0, 0.25, 0.25));
+        assert!(block.any(&pre, &ray));
+        let away = black_box(Ray::new(ray.origin, Vec3::Z));
+        assert!(!block.any(&WatertightRay::new(&away), &away));
+    }
+
     #[test]
     fn non_finite_and_unused_lanes_are_routed_as_the_scalar_test_requires() {
         let mut rng = XorShift(0x9E37_79B9_7F4A_7C15);
