@@ -23,14 +23,19 @@
 mod aabb;
 #[cfg(feature = "obvhs")]
 mod build;
+#[cfg(feature = "obvhs")]
 mod node;
 mod node4;
 mod traverse;
+mod traverse4;
 mod validate;
+mod validate4;
 
 pub use aabb::{inv_dir, ray_aabb, SLAB_FAR_SCALE};
 #[cfg(feature = "obvhs")]
 pub use build::{build_bvh, BuildQuality, OwnedBvh};
+#[cfg(feature = "obvhs")]
 pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
 pub use node4::{Bvh4Node, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};
 pub use traverse::{Bvh, PRUNE_MARGIN};
+pub use traverse4::{Bvh4, Bvh4Stack, BVH4_STACK_SIZE};

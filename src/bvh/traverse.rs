@@ -268,7 +268,7 @@ fn widen_max(t: f32) -> f32 {
 
 /// `t` moved toward -inf by [`PRUNE_MARGIN`] (relative; 0, infinities and NaN unchanged).
 #[inline(always)]
-fn widen_min(t: f32) -> f32 {
+pub(super) fn widen_min(t: f32) -> f32 {
     if t > 0.0 {
         t * (1.0 - PRUNE_MARGIN)
     } else {
@@ -280,7 +280,7 @@ fn widen_min(t: f32) -> f32 {
 /// [`PRUNE_MARGIN`], then padded like a slab distance (the `t_max` that
 /// [`ray_aabb`](crate::bvh::ray_aabb) pads, computed once per change instead of per box).
 #[inline(always)]
-fn far_bound(t_max: f32) -> f32 {
+pub(super) fn far_bound(t_max: f32) -> f32 {
     pad_far(widen_max(t_max))
 }
 

@@ -1,0 +1,575 @@
+use super::aabb::{inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
+use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
+use super::node4::{Bvh4Node, EMPTY_CHILD, EMPTY_SLOT};
+use super::traverse::{far_bound, widen_min};
+use crate::{Hit, Ray, Triangle4, WatertightRay};
+use glam::{BVec4A, Vec4};
+
+/// The fixed number of entries of the 4-wide traversal stack: every inner node visited pushes
+/// at most three of its children, and the pending entries are siblings of the nodes on the
+/// current root-to-node path, so a tree whose inner nodes have depth `<=`
+/// [`MAX_TRAVERSAL_DEPTH`] (the root has depth 0) needs at most
+/// `3 * (MAX_TRAVERSAL_DEPTH + 1)` entries (12 bytes each).
+///
+/// ```
+/// assert_eq!(whitted::bvh::BVH4_STACK_SIZE, 3 * (whitted::bvh::MAX_TRAVERSAL_DEPTH + 1));
+/// ```
+pub const BVH4_STACK_SIZE: usize = 3 * (MAX_TRAVERSAL_DEPTH + 1);
+
+/// A borrowed 4-wide BVH ([`Bvh4Node`]s and their leaf slots), as
+/// [`OwnedBvh4`](crate::bvh::OwnedBvh4) converts it once on the host from a binary BVH.
+///
+/// Same contract as the binary [`Bvh`](crate::bvh::Bvh): the queries hand the caller the
+/// original primitive ids stored in `primitive_indices` (slots equal to [`EMPTY_SLOT`] are
+/// padding and skipped), return the same nearest hit as a brute-force loop would (same
+/// conservative box test, same [`PRUNE_MARGIN`](crate::bvh::PRUNE_MARGIN)), and stay bounded,
+/// allocation-free and panic-free on any input, reporting a malformed BVH as a [`BvhError`].
+///
+/// ```
+/// use whitted::bvh::{Bvh4, Bvh4Node};
+/// let mut root = Bvh4Node::EMPTY;
+/// root.set_child(0, [0.0; 3], [1.0; 3], 0, 1); // one leaf over slot 0
+/// let nodes = [root];
+/// let bvh = Bvh4::new(&nodes, &[0]);
+/// assert_eq!(bvh.validate(1), Ok(()));
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Bvh4<'a> {
+    /// The nodes; `nodes[0]` is the root.
+    pub nodes: &'a [Bvh4Node],
+    /// Leaf slots to original primitive ids ([`EMPTY_SLOT`] for padding).
+    pub primitive_indices: &'a [u32],
+}
+
+/// One entry of the traversal stack: a child reference (as in [`Bvh4Node`]) and its box
+/// entry distance.
+#[derive(Clone, Copy)]
+struct Pending {
+    child: u32,
+    count: u32,
+    t_entry: f32,
+}
+
+const NO_PENDING: Pending = Pending {
+    child: EMPTY_CHILD,
+    count: 0,
+    t_entry: 0.0,
+};
+
+/// The traversal stack of a [`Bvh4`] walk ([`BVH4_STACK_SIZE`] entries, 2.3 KB): make one per
+/// thread or batch and reuse it across rays ([`Bvh4::visit_leaves_with`],
+/// [`Bvh4::closest_triangle_with`], [`Bvh4::occluded_triangles_with`]), so that no ray pays
+/// for initialising it.
+///
+/// ```
+/// let stack = whitted::bvh::Bvh4Stack::new();
+/// assert_eq!(core::mem::size_of_val(&stack), 12 * whitted::bvh::BVH4_STACK_SIZE);
+/// ```
+#[derive(Clone)]
+pub struct Bvh4Stack {
+    entries: [Pending; BVH4_STACK_SIZE],
+}
+
+impl Bvh4Stack {
+    /// An empty stack.
+    ///
+    /// ```
+    /// let _ = whitted::bvh::Bvh4Stack::new();
+    /// ```
+    #[inline]
+    pub const fn new() -> Self {
+        Self {
+            entries: [NO_PENDING; BVH4_STACK_SIZE],
+        }
+    }
+}
+
+impl Default for Bvh4Stack {
+    /// [`Bvh4Stack::new`].
+    ///
+    /// ```
+    /// let _ = whitted::bvh::Bvh4Stack::default();
+    /// ```
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The per-ray part of the 4-wide slab test: origin, `1 / d` and the entry-plane choice per
+/// axis, each axis splatted across the four child lanes.
+#[derive(Clone, Copy)]
+struct SlabRay4 {
+    origin: [Vec4; 3],
+    inv: [Vec4; 3],
+    /// Per axis: `1 / d` is negative, so the entry plane is the box maximum.
+    negative: [bool; 3],
+    /// `t_min` widened by [`PRUNE_MARGIN`](crate::bvh::PRUNE_MARGIN).
+    t_min: Vec4,
+}
+
+impl SlabRay4 {
+    #[inline(always)]
+    fn new(ray: &Ray) -> Self {
+        let inv = inv_dir(ray.dir);
+        let o = ray.origin;
+        Self {
+            origin: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            negative: [
+                inv.x.is_sign_negative(),
+                inv.y.is_sign_negative(),
+                inv.z.is_sign_negative(),
+            ],
+            t_min: Vec4::splat(widen_min(ray.t_min)),
+        }
+    }
+
+    /// The four children's boxes against the segment whose padded far bound is `t_far`:
+    /// lane `i` is exactly `ray_aabb(origin, inv, t_min, t_max, box_i)` (the scalar test's
+    /// operations and comparisons lane-wise, in its order; a NaN slab distance constrains
+    /// nothing). Returns the bitmask of boxes hit and the entry distances.
+    #[inline(always)]
+    fn test(&self, node: &Bvh4Node, t_far: f32) -> (u32, Vec4) {
+        let mut t0 = self.t_min;
+        let mut t1 = Vec4::splat(t_far);
+        for axis in 0..3 {
+            let (Some(lo), Some(hi), Some(o), Some(inv), Some(&neg)) = (
+                node.min.get(axis),
+                node.max.get(axis),
+                self.origin.get(axis),
+                self.inv.get(axis),
+                self.negative.get(axis),
+            ) else {
+                continue;
+            };
+            let (lo, hi) = (Vec4::from_array(*lo), Vec4::from_array(*hi));
+            let (entry, exit) = if neg { (hi, lo) } else { (lo, hi) };
+            let near = (entry - *o) * *inv;
+            let far = (exit - *o) * *inv;
+            // pad_far lane-wise: NaN fails the comparison and stays NaN, as in the scalar form.
+            let far = Vec4::select(
+                far.cmpgt(Vec4::ZERO),
+                far * SLAB_FAR_SCALE,
+                far * SLAB_FAR_SCALE_NEG,
+            );
+            t0 = Vec4::select(near.cmpgt(t0), near, t0);
+            t1 = Vec4::select(far.cmplt(t1), far, t1);
+        }
+        (t0.cmple(t1).bitmask(), t0)
+    }
+}
+
+/// The bitmask of `node`'s non-empty children.
+#[inline(always)]
+fn used_children(node: &Bvh4Node) -> u32 {
+    let used = BVec4A::new(
+        node.count[0] != 0 || node.child[0] != EMPTY_CHILD,
+        node.count[1] != 0 || node.child[1] != EMPTY_CHILD,
+        node.count[2] != 0 || node.child[2] != EMPTY_CHILD,
+        node.count[3] != 0 || node.child[3] != EMPTY_CHILD,
+    );
+    used.bitmask()
+}
+
+impl<'a> Bvh4<'a> {
+    /// Borrows `nodes` and `primitive_indices` (no check: see [`Bvh4::validate`]).
+    ///
+    /// ```
+    /// use whitted::bvh::Bvh4;
+    /// assert_eq!(Bvh4::new(&[], &[]).validate(0), Ok(()));
+    /// ```
+    #[inline]
+    pub const fn new(nodes: &'a [Bvh4Node], primitive_indices: &'a [u32]) -> Self {
+        Self {
+            nodes,
+            primitive_indices,
+        }
+    }
+
+    /// Front-to-back walk over the leaves whose boxes the segment `(ray.t_min, t_max)`
+    /// overlaps, where `t_max` starts at `ray.t_max` and `on_leaf(first_slot, slot_count,
+    /// &mut t_max)` may shrink it. Stops with `Ok(true)` as soon as `on_leaf` returns true.
+    ///
+    /// The children of a node are visited nearest entry first (ties: lower child index
+    /// first); a pending child whose entry lies beyond the shrunk `t_max` is dropped. Bounded
+    /// on any input: at most `nodes.len()` inner-node visits (then [`BvhError::Cycle`]), a
+    /// fixed stack of [`BVH4_STACK_SIZE`] entries (then [`BvhError::StackOverflow`]), every
+    /// index checked. `Ok(false)` for an empty BVH or an invalid ray ([`Ray::is_valid`]).
+    ///
+    /// This makes a fresh [`Bvh4Stack`] (2.3 KB to initialise); a loop over many rays should
+    /// make one and call [`Bvh4::visit_leaves_with`].
+    ///
+    /// ```
+    /// use whitted::{bvh::{Bvh4, Bvh4Node}, Ray, Vec3};
+    /// let mut root = Bvh4Node::EMPTY;
+    /// root.set_child(0, [0.0, 0.0, -5.0], [1.0, 1.0, -4.0], 4, 4); // farther leaf
+    /// root.set_child(3, [0.0, 0.0, -2.0], [1.0, 1.0, -1.0], 0, 4); // nearer leaf
+    /// let nodes = [root];
+    /// let bvh = Bvh4::new(&nodes, &[0; 8]);
+    /// let mut order = Vec::new();
+    /// let ray = Ray::new(Vec3::new(0.5, 0.5, 0.0), -Vec3::Z);
+    /// let r = bvh.visit_leaves(&ray, |first, count, _| { order.push((first, count)); false });
+    /// assert_eq!((r, order), (Ok(false), vec![(0, 4), (4, 4)]));
+    /// ```
+    #[inline]
+    pub fn visit_leaves<F: FnMut(u32, u32, &mut f32) -> bool>(
+        &self,
+        ray: &Ray,
+        on_leaf: F,
+    ) -> Result<bool, BvhError> {
+        self.visit_leaves_with(&mut Bvh4Stack::new(), ray, on_leaf)
+    }
+
+    /// [`Bvh4::visit_leaves`] on a caller-owned stack (its contents on entry do not matter).
+    ///
+    /// ```
+    /// use whitted::{bvh::{Bvh4, Bvh4Node, Bvh4Stack}, Ray, Vec3};
+    /// let mut root = Bvh4Node::EMPTY;
+    /// root.set_child(0, [0.0; 3], [1.0; 3], 0, 4);
+    /// let nodes = [root];
+    /// let bvh = Bvh4::new(&nodes, &[0; 4]);
+    /// let mut stack = Bvh4Stack::new();
+    /// for x in [0.5, 2.0] {
+    ///     let ray = Ray::new(Vec3::new(x, 0.5, 3.0), -Vec3::Z);
+    ///     let hit = bvh.visit_leaves_with(&mut stack, &ray, |_, _, _| true);
+    ///     assert_eq!(hit, Ok(x < 1.0));
+    /// }
+    /// ```
+    #[inline(always)]
+    pub fn visit_leaves_with<F: FnMut(u32, u32, &mut f32) -> bool>(
+        &self,
+        stack: &mut Bvh4Stack,
+        ray: &Ray,
+        mut on_leaf: F,
+    ) -> Result<bool, BvhError> {
+        if self.nodes.is_empty() || !ray.is_valid() {
+            return Ok(false);
+        }
+        let stack = &mut stack.entries;
+        let slab = SlabRay4::new(ray);
+        let mut t_max = ray.t_max;
+        let mut t_far = far_bound(t_max);
+        let mut len = 0usize;
+        let mut budget = self.nodes.len();
+        // The root node itself has no box: its children are tested on the first visit.
+        let (mut child, mut count) = (0u32, 0u32);
+        loop {
+            if count != 0 {
+                if on_leaf(child, count, &mut t_max) {
+                    return Ok(true);
+                }
+                t_far = far_bound(t_max);
+            } else {
+                let node = self
+                    .nodes
+                    .get(child as usize)
+                    .ok_or(BvhError::ChildOutOfRange)?;
+                if budget == 0 {
+                    return Err(BvhError::Cycle);
+                }
+                budget -= 1;
+                let (hit, t_entry) = slab.test(node, t_far);
+                let hits = hit & used_children(node);
+                if hits != 0 {
+                    let t_entry = t_entry.to_array();
+                    let at = |i: usize| Pending {
+                        child: node.child.get(i).copied().unwrap_or(EMPTY_CHILD),
+                        count: node.count.get(i).copied().unwrap_or(0),
+                        t_entry: t_entry.get(i).copied().unwrap_or(f32::INFINITY),
+                    };
+                    let first = hits.trailing_zeros() as usize;
+                    let rest = hits & (hits - 1);
+                    if rest == 0 {
+                        // One child hit: descend, nothing to push.
+                        let p = at(first);
+                        (child, count) = (p.child, p.count);
+                        continue;
+                    }
+                    // The hit children, sorted by entry distance (insertion sort of <= 4;
+                    // strict comparison keeps lower child indices first on ties).
+                    let mut sorted = [at(first); 4];
+                    let mut n = 1usize;
+                    let mut more = rest;
+                    while more != 0 {
+                        let p = at(more.trailing_zeros() as usize);
+                        more &= more - 1;
+                        let mut j = n;
+                        while let Some(prev) = j.checked_sub(1).and_then(|k| sorted.get(k)) {
+                            if prev.t_entry <= p.t_entry {
+                                break;
+                            }
+                            let prev = *prev;
+                            if let Some(s) = sorted.get_mut(j) {
+                                *s = prev;
+                            }
+                            j -= 1;
+                        }
+                        if let Some(s) = sorted.get_mut(j) {
+                            *s = p;
+                        }
+                        n += 1;
+                    }
+                    // Push the farther ones (farthest first), descend into the nearest.
+                    for p in sorted.iter().take(n).skip(1).rev() {
+                        let slot = stack.get_mut(len).ok_or(BvhError::StackOverflow)?;
+                        *slot = *p;
+                        len += 1;
+                    }
+                    (child, count) = (sorted[0].child, sorted[0].count);
+                    continue;
+                }
+            }
+            // Pop the nearest pending child still in front of the (possibly shrunk) t_max.
+            loop {
+                let Some(new_len) = len.checked_sub(1) else {
+                    return Ok(false);
+                };
+                len = new_len;
+                let Some(p) = stack.get(len) else {
+                    return Ok(false);
+                };
+                if p.t_entry <= t_far {
+                    (child, count) = (p.child, p.count);
+                    break;
+                }
+            }
+        }
+    }
+
+    /// The slots `first .. first + count` of a leaf.
+    #[inline(always)]
+    fn leaf_slots(&self, first: u32, count: u32) -> Result<&'a [u32], BvhError> {
+        let start = first as usize;
+        let end = start
+            .checked_add(count as usize)
+            .ok_or(BvhError::LeafOutOfRange)?;
+        self.primitive_indices
+            .get(start..end)
+            .ok_or(BvhError::LeafOutOfRange)
+    }
+
+    /// The nearest hit along `ray`, with the same contract as the binary
+    /// [`Bvh::closest_hit`](crate::bvh::Bvh::closest_hit): `intersect(prim_id, &ray)` gets
+    /// the original id and a copy of `ray` whose `t_max` is the nearest hit so far; a hit
+    /// counts only if `ray.t_min < hit.t < t_max`; on equal `t` the first visited wins.
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality}, Hit, Ray, Vec3};
+    /// let spheres = [(Vec3::new(0.0, 0.0, -3.0), 1.0), (Vec3::new(0.0, 0.0, -6.0), 1.0)];
+    /// let owned = build_bvh4(&[], &spheres, BuildQuality::Medium);
+    /// let ray = Ray::new(Vec3::ZERO, -Vec3::Z);
+    /// let hit = owned.as_bvh4().closest_hit(&ray, |id, r| {
+    ///     let (c, radius) = spheres[id as usize];
+    ///     let t = (c.z + radius - r.origin.z) / r.dir.z; // the front plane, for brevity
+    ///     (t > r.t_min && t < r.t_max).then(|| Hit { t, ..Hit::default() })
+    /// });
+    /// assert_eq!(hit.unwrap().map(|(id, h)| (id, h.t)), Some((0, 2.0)));
+    /// ```
+    pub fn closest_hit<F: FnMut(u32, &Ray) -> Option<Hit>>(
+        &self,
+        ray: &Ray,
+        mut intersect: F,
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        let mut best: Option<(u32, Hit)> = None;
+        let mut probe = *ray;
+        let t_min = ray.t_min;
+        let mut error = None;
+        self.visit_leaves(ray, |first, count, t_max| {
+            let slots = match self.leaf_slots(first, count) {
+                Ok(s) => s,
+                Err(e) => {
+                    error = Some(e);
+                    return true;
+                }
+            };
+            for &prim in slots {
+                if prim == EMPTY_SLOT {
+                    continue;
+                }
+                probe.t_max = *t_max;
+                if let Some(hit) = intersect(prim, &probe) {
+                    if hit.t > t_min && hit.t < *t_max {
+                        *t_max = hit.t;
+                        best = Some((prim, hit));
+                    }
+                }
+            }
+            false
+        })?;
+        match error {
+            Some(e) => Err(e),
+            None => Ok(best),
+        }
+    }
+
+    /// Visits the candidate primitives of `ray` until `visit(prim_id)` returns true, with
+    /// the same contract as the binary [`Bvh::any_hit`](crate::bvh::Bvh::any_hit).
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality}, Ray, Vec3};
+    /// let spheres = [(Vec3::new(0.0, 0.0, -3.0), 1.0), (Vec3::new(5.0, 0.0, -3.0), 1.0)];
+    /// let owned = build_bvh4(&[], &spheres, BuildQuality::Fast);
+    /// let ray = Ray::segment(Vec3::ZERO, -Vec3::Z, 0.0, 10.0);
+    /// assert_eq!(owned.as_bvh4().any_hit(&ray, |id| id == 0), Ok(true));
+    /// assert_eq!(owned.as_bvh4().any_hit(&ray, |id| id == 1), Ok(false)); // not on the path
+    /// ```
+    pub fn any_hit<F: FnMut(u32) -> bool>(
+        &self,
+        ray: &Ray,
+        mut visit: F,
+    ) -> Result<bool, BvhError> {
+        let mut error = None;
+        let found =
+            self.visit_leaves(ray, |first, count, _| match self.leaf_slots(first, count) {
+                Ok(slots) => slots.iter().any(|&p| p != EMPTY_SLOT && visit(p)),
+                Err(e) => {
+                    error = Some(e);
+                    true
+                }
+            })?;
+        match error {
+            Some(e) => Err(e),
+            None => Ok(found),
+        }
+    }
+
+    /// The blocks `blocks[first / 4 .. (first + count) / 4]` of a leaf, whose slot range must
+    /// be whole blocks.
+    #[inline(always)]
+    fn leaf_blocks(first: u32, count: u32, blocks: &[Triangle4]) -> Result<&[Triangle4], BvhError> {
+        if first % 4 != 0 || count % 4 != 0 {
+            return Err(BvhError::LeafOutOfRange);
+        }
+        let start = (first / 4) as usize;
+        let end = start
+            .checked_add((count / 4) as usize)
+            .ok_or(BvhError::LeafOutOfRange)?;
+        blocks.get(start..end).ok_or(BvhError::LeafOutOfRange)
+    }
+
+    /// The nearest triangle along `ray` when the leaves' triangles are stored as
+    /// [`Triangle4`] blocks in slot order (block `k` = slots `4k .. 4k + 4`, as
+    /// [`OwnedBvh4::triangle_blocks`](crate::bvh::OwnedBvh4::triangle_blocks) lays them out),
+    /// tested four at a time with the watertight test: the same hit, to the bit, as
+    /// [`Bvh4::closest_hit`] with [`ray_triangle_pre`](crate::ray_triangle_pre) over the same
+    /// triangles. Returns the block lane's id and the hit.
+    ///
+    /// `primitive_indices` is not read; a leaf whose range is not whole blocks or runs past
+    /// `blocks` is [`BvhError::LeafOutOfRange`].
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality}, Ray, Vec3};
+    /// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)],
+    ///             [Vec3::new(0.0, 0.0, -1.0), Vec3::new(1.0, 0.0, -1.0), Vec3::new(0.0, 1.0, -1.0)]];
+    /// let owned = build_bvh4(&tris, &[], BuildQuality::Medium);
+    /// let blocks = owned.triangle_blocks(&tris);
+    /// let ray = Ray::new(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z);
+    /// let (id, hit) = owned.as_bvh4().closest_triangle(&ray, &blocks).unwrap().unwrap();
+    /// assert_eq!((id, hit.t), (1, 1.0));
+    /// ```
+    pub fn closest_triangle(
+        &self,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        self.closest_triangle_with(&mut Bvh4Stack::new(), ray, blocks)
+    }
+
+    /// [`Bvh4::closest_triangle`] on a caller-owned stack, reused across rays.
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality, Bvh4Stack}, Ray, Vec3};
+    /// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]];
+    /// let owned = build_bvh4(&tris, &[], BuildQuality::Medium);
+    /// let blocks = owned.triangle_blocks(&tris);
+    /// let mut stack = Bvh4Stack::new();
+    /// let ray = Ray::new(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z);
+    /// let hit = owned.as_bvh4().closest_triangle_with(&mut stack, &ray, &blocks).unwrap();
+    /// assert_eq!(hit.map(|(id, h)| (id, h.t)), Some((0, 2.0)));
+    /// ```
+    pub fn closest_triangle_with(
+        &self,
+        stack: &mut Bvh4Stack,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        let pre = WatertightRay::new(ray);
+        let mut best: Option<(u32, Hit)> = None;
+        let mut probe = *ray;
+        let mut error = None;
+        self.visit_leaves_with(stack, ray, |first, count, t_max| {
+            let leaf = match Self::leaf_blocks(first, count, blocks) {
+                Ok(b) => b,
+                Err(e) => {
+                    error = Some(e);
+                    return true;
+                }
+            };
+            for block in leaf {
+                probe.t_max = *t_max;
+                if let Some((lane, hit)) = block.closest(&pre, &probe) {
+                    *t_max = hit.t;
+                    best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
+                }
+            }
+            false
+        })?;
+        match error {
+            Some(e) => Err(e),
+            None => Ok(best),
+        }
+    }
+
+    /// True if a triangle stored in `blocks` (laid out as for [`Bvh4::closest_triangle`])
+    /// lies on the segment `(ray.t_min, ray.t_max)`: the same answer as [`Bvh4::any_hit`] with
+    /// [`ray_triangle_pre`](crate::ray_triangle_pre), with early out.
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality}, Ray, Vec3};
+    /// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]];
+    /// let owned = build_bvh4(&tris, &[], BuildQuality::Medium);
+    /// let blocks = owned.triangle_blocks(&tris);
+    /// let bvh = owned.as_bvh4();
+    /// let o = Vec3::new(0.25, 0.25, 0.0);
+    /// assert_eq!(bvh.occluded_triangles(&Ray::segment(o, -Vec3::Z, 0.0, 3.0), &blocks), Ok(true));
+    /// assert_eq!(bvh.occluded_triangles(&Ray::segment(o, -Vec3::Z, 0.0, 1.5), &blocks), Ok(false));
+    /// ```
+    pub fn occluded_triangles(&self, ray: &Ray, blocks: &[Triangle4]) -> Result<bool, BvhError> {
+        self.occluded_triangles_with(&mut Bvh4Stack::new(), ray, blocks)
+    }
+
+    /// [`Bvh4::occluded_triangles`] on a caller-owned stack, reused across rays.
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality, Bvh4Stack}, Ray, Vec3};
+    /// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]];
+    /// let owned = build_bvh4(&tris, &[], BuildQuality::Medium);
+    /// let blocks = owned.triangle_blocks(&tris);
+    /// let mut stack = Bvh4Stack::new();
+    /// let ray = Ray::segment(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z, 0.0, 3.0);
+    /// assert_eq!(owned.as_bvh4().occluded_triangles_with(&mut stack, &ray, &blocks), Ok(true));
+    /// ```
+    pub fn occluded_triangles_with(
+        &self,
+        stack: &mut Bvh4Stack,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<bool, BvhError> {
+        let pre = WatertightRay::new(ray);
+        let mut error = None;
+        let found =
+            self.visit_leaves_with(stack, ray, |first, count, _| {
+                match Self::leaf_blocks(first, count, blocks) {
+                    Ok(leaf) => leaf.iter().any(|b| b.any(&pre, ray)),
+                    Err(e) => {
+                        error = Some(e);
+                        true
+                    }
+                }
+            })?;
+        match error {
+            Some(e) => Err(e),
+            None => Ok(found),
+        }
+    }
+}
