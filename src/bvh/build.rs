@@ -182,6 +182,16 @@ pub fn build_bvh(
     spheres: &[(Vec3, f32)],
     quality: BuildQuality,
 ) -> OwnedBvh {
+    build_bvh_with_params(triangles, spheres, quality.params())
+}
+
+/// [`build_bvh`] with explicit obvhs build parameters (the 4-wide conversion picks its own
+/// `max_prims_per_leaf`).
+pub(super) fn build_bvh_with_params(
+    triangles: &[[Vec3; 3]],
+    spheres: &[(Vec3, f32)],
+    params: BvhBuildParams,
+) -> OwnedBvh {
     let prims = triangles
         .iter()
         .map(|&t| triangle_aabb(t))
@@ -194,8 +204,7 @@ pub fn build_bvh(
             ids.push(id);
         }
     }
-    let mut bvh2 =
-        obvhs::bvh2::builder::build_bvh2(&boxes, quality.params(), &mut Default::default());
+    let mut bvh2 = obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut Default::default());
     // PLOC degenerates into a chain on coincident boxes (equal merge costs pair only the last
     // two nodes per pass: 100 identical spheres give depth 92). Such a tree does not fit the
     // traversal stack, so rebuild it balanced.

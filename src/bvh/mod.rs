@@ -24,6 +24,8 @@ mod aabb;
 #[cfg(feature = "obvhs")]
 mod build;
 #[cfg(feature = "obvhs")]
+mod build4;
+#[cfg(feature = "obvhs")]
 mod node;
 mod node4;
 mod traverse;
@@ -34,6 +36,8 @@ mod validate4;
 pub use aabb::{inv_dir, ray_aabb, SLAB_FAR_SCALE};
 #[cfg(feature = "obvhs")]
 pub use build::{build_bvh, BuildQuality, OwnedBvh};
+#[cfg(feature = "obvhs")]
+pub use build4::{build_bvh4, build_bvh4_with_params, OwnedBvh4, BVH4_LEAF_PRIMS};
 #[cfg(feature = "obvhs")]
 pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
 pub use node4::{Bvh4Node, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};
