@@ -25,7 +25,6 @@ mod aabb;
 mod build;
 #[cfg(feature = "obvhs")]
 mod build4;
-#[cfg(feature = "obvhs")]
 mod node;
 mod node4;
 mod traverse;
@@ -38,7 +37,6 @@ pub use aabb::{inv_dir, ray_aabb, SLAB_FAR_SCALE};
 pub use build::{build_bvh, BuildQuality, OwnedBvh};
 #[cfg(feature = "obvhs")]
 pub use build4::{build_bvh4, build_bvh4_with_params, OwnedBvh4, BVH4_LEAF_PRIMS};
-#[cfg(feature = "obvhs")]
 pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
 pub use node4::{Bvh4Node, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};
 pub use traverse::{Bvh, PRUNE_MARGIN};
