@@ -922,3 +922,373 @@ fn crate_intersectors_agree_with_brute_force() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// The 4-wide BVH (converted from the binary one): the same answers, and the same safety
+
+use whitted::bvh::{Bvh4, Bvh4Node, Bvh4Stack, OwnedBvh4, EMPTY_CHILD, EMPTY_SLOT};
+use whitted::Triangle4;
+
+fn to_bvh4(owned: &OwnedBvh) -> OwnedBvh4 {
+    OwnedBvh4::from_bvh(&owned.as_bvh()).expect("a valid binary BVH converts")
+}
+
+/// The 4-wide BVH's nearest hit must be brute force's (as [`assert_closest_agrees`]).
+fn assert_closest4_agrees(scene: &Scene, bvh: Bvh4<'_>, ray: &Ray) {
+    let got = bvh
+        .closest_hit(ray, |id, r| scene.intersect(id, r))
+        .unwrap();
+    let want = scene.brute_closest(ray);
+    match (got, want) {
+        (None, None) => {}
+        (Some((gi, gh)), Some((wi, wh))) => {
+            assert_eq!(gh.t.to_bits(), wh.t.to_bits(), "t: {gi} vs {wi}, {ray:?}");
+            if gi != wi {
+                let tie = scene.intersect(gi, ray).map(|h| h.t.to_bits());
+                assert_eq!(tie, Some(wh.t.to_bits()), "id {gi} vs {wi} for {ray:?}");
+            }
+        }
+        (g, w) => panic!("bvh4 {g:?} vs brute force {w:?} for {ray:?}"),
+    }
+}
+
+/// `closest_triangle` / `occluded_triangles` over `Triangle4` blocks must equal brute force
+/// with the crate's watertight `ray_triangle`, to the bit (t, u, v, point, normal).
+fn assert_blocks_agree(
+    tris: &[[Vec3; 3]],
+    bvh: Bvh4<'_>,
+    blocks: &[Triangle4],
+    stack: &mut Bvh4Stack,
+    ray: &Ray,
+) -> bool {
+    let mut want: Option<(u32, Hit)> = None;
+    let mut r = *ray;
+    for (id, &[a, b, c]) in tris.iter().enumerate() {
+        if let Some(h) = whitted::ray_triangle(&r, a, b, c) {
+            r.t_max = h.t;
+            want = Some((id as u32, h));
+        }
+    }
+    let got = bvh.closest_triangle_with(stack, ray, blocks).unwrap();
+    match (got, want) {
+        (None, None) => {}
+        (Some((gi, gh)), Some((wi, wh))) => {
+            assert_eq!(gh.t.to_bits(), wh.t.to_bits(), "t: {gi} vs {wi}, {ray:?}");
+            let [a, b, c] = tris[gi as usize];
+            // Same bits as the scalar test of the triangle it names (ties: another triangle).
+            assert_eq!(Some(gh), whitted::ray_triangle(ray, a, b, c), "{ray:?}");
+        }
+        (g, w) => panic!("blocks {g:?} vs brute force {w:?} for {ray:?}"),
+    }
+    let occluded = tris
+        .iter()
+        .any(|&[a, b, c]| whitted::ray_triangle(ray, a, b, c).is_some());
+    assert_eq!(
+        bvh.occluded_triangles_with(stack, ray, blocks),
+        Ok(occluded),
+        "{ray:?}"
+    );
+    occluded
+}
+
+#[test]
+fn bvh4_equals_brute_force() {
+    let rng = &mut rng(21);
+    let mut hits = 0;
+    for (q, extent) in [
+        (BuildQuality::VeryFast, 1.0),
+        (BuildQuality::Medium, 1e4),
+        (BuildQuality::Slow, 1e-2),
+    ] {
+        let scene = Scene::random(rng, 1500, 150, extent);
+        let owned = to_bvh4(&build(&scene, q));
+        let bvh = owned.as_bvh4();
+        assert_eq!(bvh.validate(scene.count()), Ok(()));
+        for _ in 0..1500 {
+            let ray = random_ray(rng, extent);
+            assert_closest4_agrees(&scene, bvh, &ray);
+            let want = scene.brute_hits(&ray);
+            let got = bvh.any_hit(&ray, |id| scene.intersect(id, &ray).is_some());
+            assert_eq!(got, Ok(!want.is_empty()), "{ray:?}");
+            let mut seen = Vec::new();
+            bvh.any_hit(&ray, |id| {
+                if scene.intersect(id, &ray).is_some() {
+                    seen.push(id);
+                }
+                false
+            })
+            .unwrap();
+            seen.sort_unstable();
+            assert_eq!(seen, want, "every blocker visited once: {ray:?}");
+            hits += !want.is_empty() as usize;
+        }
+    }
+    assert!(hits > 900, "{hits}");
+}
+
+#[test]
+fn bvh4_triangle_blocks_equal_brute_force_bit_for_bit() {
+    let rng = &mut rng(22);
+    let mut stack = Bvh4Stack::new();
+    let mut occluded = 0;
+    // Random soups at several scales, and meshes with rays through shared vertices and edges.
+    for extent in [1e-3, 1.0, 1e5] {
+        let scene = Scene::random(rng, 800, 0, extent);
+        let owned = build_bvh4_for(&scene.tris);
+        let blocks = owned.triangle_blocks(&scene.tris);
+        for _ in 0..1500 {
+            let ray = random_ray(rng, extent);
+            occluded += assert_blocks_agree(&scene.tris, owned.as_bvh4(), &blocks, &mut stack, &ray)
+                as usize;
+        }
+    }
+    for scale in [1e-2, 1.0, 1e3] {
+        let mesh = heightfield(rng, 16, scale);
+        let owned = build_bvh4_for(&mesh.tris);
+        let blocks = owned.triangle_blocks(&mesh.tris);
+        for _ in 0..3000 {
+            let ray = ray_at_shared_point(rng, &mesh, scale);
+            occluded += assert_blocks_agree(&mesh.tris, owned.as_bvh4(), &blocks, &mut stack, &ray)
+                as usize;
+        }
+    }
+    assert!(occluded > 9000, "{occluded}");
+}
+
+fn build_bvh4_for(tris: &[[Vec3; 3]]) -> OwnedBvh4 {
+    whitted::bvh::build_bvh4(tris, &[], BuildQuality::Medium)
+}
+
+#[test]
+fn bvh4_empty_and_tiny_scenes() {
+    let empty = OwnedBvh4::from_bvh(&Bvh::new(&[], &[])).unwrap();
+    assert!(empty.nodes.is_empty());
+    assert_eq!(empty.as_bvh4().closest_triangle(&unit_ray(), &[]), Ok(None));
+    let tri = [[Vec3::ZERO, Vec3::X, Vec3::Y]];
+    let one = build_bvh4_for(&tri);
+    let blocks = one.triangle_blocks(&tri);
+    let ray = Ray::new(Vec3::new(0.25, 0.25, 2.0), -Vec3::Z);
+    let (id, hit) = one
+        .as_bvh4()
+        .closest_triangle(&ray, &blocks)
+        .unwrap()
+        .unwrap();
+    assert_eq!((id, hit.t, hit.u, hit.v), (0, 2.0, 0.25, 0.25));
+    // Invalid rays hit nothing and do not error.
+    for bad in [
+        Ray::new(Vec3::NAN, Vec3::X),
+        Ray::new(Vec3::ZERO, Vec3::ZERO),
+    ] {
+        assert_eq!(one.as_bvh4().closest_triangle(&bad, &blocks), Ok(None));
+        assert_eq!(one.as_bvh4().occluded_triangles(&bad, &blocks), Ok(false));
+    }
+}
+
+fn node4(children: &[(u32, u32)]) -> Bvh4Node {
+    let mut n = Bvh4Node::EMPTY;
+    for (i, &(child, count)) in children.iter().enumerate() {
+        n.set_child(i, [0.0; 3], [1.0; 3], child, count);
+    }
+    n
+}
+
+/// Both generic queries and both block queries on an unvalidated 4-wide BVH (they must
+/// return, not panic or hang).
+fn run_queries4(bvh: Bvh4<'_>, blocks: &[Triangle4]) -> [Result<bool, BvhError>; 4] {
+    let ray = unit_ray();
+    let mut calls = 0usize;
+    let closest = bvh.closest_hit(&ray, |id, r| {
+        calls += 1;
+        let t = 4.0 + id as f32 * 1e-3;
+        (t < r.t_max).then(|| Hit {
+            t,
+            ..Hit::default()
+        })
+    });
+    let bound = 4 * bvh.nodes.len() * bvh.primitive_indices.len().max(1);
+    assert!(calls <= bound, "{calls} intersect calls > {bound}");
+    [
+        closest.map(|h| h.is_some()),
+        bvh.any_hit(&ray, |_| false),
+        bvh.closest_triangle(&ray, blocks).map(|h| h.is_some()),
+        bvh.occluded_triangles(&ray, blocks),
+    ]
+}
+
+#[test]
+fn bvh4_malformed_is_an_error() {
+    let blocks = [Triangle4::new(&[(0, [Vec3::ZERO, Vec3::X, Vec3::Y])])];
+    let e = |e: BvhError| [Err(e); 4];
+    // An inner child past the end.
+    let nodes = [node4(&[(7, 0), (0, 4)])];
+    let bvh = Bvh4::new(&nodes, &[0, EMPTY_SLOT, EMPTY_SLOT, EMPTY_SLOT]);
+    assert_eq!(bvh.validate(1), Err(BvhError::ChildOutOfRange));
+    assert_eq!(run_queries4(bvh, &blocks), e(BvhError::ChildOutOfRange));
+    // A self-loop and a two-node cycle.
+    for nodes in [
+        vec![node4(&[(0, 0)])],
+        vec![node4(&[(1, 0)]), node4(&[(0, 0)])],
+    ] {
+        let bvh = Bvh4::new(&nodes, &[]);
+        assert_eq!(bvh.validate(0), Err(BvhError::Cycle));
+        assert_eq!(run_queries4(bvh, &blocks), e(BvhError::Cycle));
+    }
+    // A leaf past primitive_indices (and past the blocks), and a huge count.
+    for (first, count) in [(4, 4), (0, u32::MAX), (u32::MAX, 4)] {
+        let nodes = [node4(&[(first, count)])];
+        let bvh = Bvh4::new(&nodes, &[0, 1, 2, 3]);
+        assert_eq!(bvh.validate(4), Err(BvhError::LeafOutOfRange));
+        assert_eq!(run_queries4(bvh, &blocks), e(BvhError::LeafOutOfRange));
+    }
+    // A leaf that is not whole blocks: fine for the generic queries, an error for blocks.
+    let nodes = [node4(&[(1, 2)])];
+    let bvh = Bvh4::new(&nodes, &[0, 0, 0, 0]);
+    assert_eq!(bvh.validate(1), Ok(()));
+    let [c, a, cb, ob] = run_queries4(bvh, &blocks);
+    assert_eq!((c, a), (Ok(true), Ok(false)));
+    assert_eq!(
+        (cb, ob),
+        (Err(BvhError::LeafOutOfRange), Err(BvhError::LeafOutOfRange))
+    );
+    // A primitive id out of range; padding slots are fine.
+    let nodes = [node4(&[(0, 4)])];
+    assert_eq!(
+        Bvh4::new(&nodes, &[0, 9, EMPTY_SLOT, EMPTY_SLOT]).validate(2),
+        Err(BvhError::PrimitiveOutOfRange)
+    );
+    assert_eq!(
+        Bvh4::new(&nodes, &[0, 1, EMPTY_SLOT, EMPTY_SLOT]).validate(2),
+        Ok(())
+    );
+    // An empty child must have the inverted infinite box: one a ray can enter is an error,
+    // in validate and in traversal.
+    let mut nodes = [node4(&[(1, 0)]), node4(&[(0, 4)])];
+    assert_eq!(Bvh4::new(&nodes, &[0; 4]).validate(1), Ok(()));
+    let mut open_empty = nodes;
+    open_empty[0] = Bvh4Node::EMPTY;
+    open_empty[0].set_child(3, [0.0; 3], [1.0; 3], 1, 0);
+    open_empty[0].min = [[0.0; 4]; 3]; // empty children 0..3 now enter first (ties: index)
+    open_empty[0].max = [[1.0; 4]; 3];
+    let bvh = Bvh4::new(&open_empty, &[0; 4]);
+    assert_eq!(bvh.validate(1), Err(BvhError::ChildOutOfRange));
+    assert_eq!(run_queries4(bvh, &blocks), e(BvhError::ChildOutOfRange));
+    // NaN and un-nested boxes.
+    nodes[1].max[1][0] = 2.0;
+    assert_eq!(
+        Bvh4::new(&nodes, &[0; 4]).validate(1),
+        Err(BvhError::BoxNotNested)
+    );
+    nodes[1].max[1][0] = f32::NAN;
+    assert_eq!(
+        Bvh4::new(&nodes, &[0; 4]).validate(1),
+        Err(BvhError::NanBox)
+    );
+    // An "empty" child marker with a leaf count is a leaf, not empty.
+    let nodes = [node4(&[(EMPTY_CHILD, 4)])];
+    assert_eq!(
+        Bvh4::new(&nodes, &[0; 4]).validate(1),
+        Err(BvhError::LeafOutOfRange)
+    );
+}
+
+/// A chain of inner nodes `depth` deep (the last holds a leaf).
+fn chain4(depth: usize) -> Vec<Bvh4Node> {
+    let mut nodes: Vec<Bvh4Node> = (0..depth).map(|i| node4(&[(i as u32 + 1, 0)])).collect();
+    nodes.push(node4(&[(0, 4)]));
+    nodes
+}
+
+#[test]
+fn bvh4_depth_limit_and_stack() {
+    let idx = [0u32; 4];
+    let ok = chain4(MAX_TRAVERSAL_DEPTH);
+    assert_eq!(Bvh4::new(&ok, &idx).validate(1), Ok(()));
+    let deep = chain4(MAX_TRAVERSAL_DEPTH + 1);
+    assert_eq!(Bvh4::new(&deep, &idx).validate(1), Err(BvhError::TooDeep));
+    // A full 4-wide chain at the depth limit: three pending siblings per level fit the stack.
+    let d = MAX_TRAVERSAL_DEPTH;
+    // Leaves own distinct slots (shared slots would be reported as a cycle).
+    let leaf = |i: usize, k: usize| ((4 * (4 * i + k)) as u32, 4);
+    let nodes: Vec<Bvh4Node> = (0..=d)
+        .map(|i| {
+            let next = if i < d { (i as u32 + 1, 0) } else { leaf(i, 0) };
+            node4(&[next, leaf(i, 1), leaf(i, 2), leaf(i, 3)])
+        })
+        .collect();
+    let idx = vec![0u32; 16 * (d + 2)];
+    // Every box is entered at t = 4: ties keep child order, so the inner child 0 is
+    // descended into and the three leaves of every level stay pending (3 per level).
+    let bvh = Bvh4::new(&nodes, &idx);
+    assert_eq!(bvh.validate(1), Ok(()));
+    let mut leaves = 0;
+    assert_eq!(
+        bvh.visit_leaves(&unit_ray(), |_, _, _| {
+            leaves += 1;
+            false
+        }),
+        Ok(false)
+    );
+    assert_eq!(leaves, 3 * d + 4);
+    // One level deeper (unvalidated) must overflow the stack and say so.
+    let mut deeper = nodes.clone();
+    let last = deeper.len() as u32;
+    deeper
+        .last_mut()
+        .unwrap()
+        .set_child(0, [0.0; 3], [1.0; 3], last, 0);
+    deeper.push(node4(&[
+        leaf(d + 1, 0),
+        leaf(d + 1, 1),
+        leaf(d + 1, 2),
+        leaf(d + 1, 3),
+    ]));
+    let r = Bvh4::new(&deeper, &idx).visit_leaves(&unit_ray(), |_, _, _| false);
+    assert_eq!(r, Err(BvhError::StackOverflow));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1500))]
+
+    /// Random field mutations of a valid 4-wide BVH: validate and all four queries always
+    /// return, and a BVH that validates never errors during traversal.
+    #[test]
+    fn mutated_bvh4_never_panics(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), 0usize..10, 0usize..4, any::<u32>()), 1..4),
+        ray_seed in any::<u64>(),
+    ) {
+        let (scene, owned) = fuzz_scene();
+        let owned4 = to_bvh4(owned);
+        let blocks = owned4.triangle_blocks(&scene.tris);
+        let mut nodes = owned4.nodes.clone();
+        let mut idx = owned4.primitive_indices.clone();
+        for &(at, field, lane, value) in &edits {
+            let n = at.get_mut(&mut nodes);
+            let small = value % (nodes_len_hint() as u32);
+            match field {
+                0..=2 => n.min[field][lane] = f32::from_bits(value),
+                3..=5 => n.max[field - 3][lane] = f32::from_bits(value),
+                6 => n.child[lane] = small,
+                7 => n.count[lane] = value % 9,
+                8 => { let k = value as usize % idx.len().max(1); if let Some(s) = idx.get_mut(k) { *s = small; } }
+                _ => { let m = nodes.len(); nodes.truncate(1 + value as usize % m); }
+            }
+        }
+        let bvh = Bvh4::new(&nodes, &idx);
+        let valid = bvh.validate(scene.count());
+        let rng = &mut rng(ray_seed);
+        let mut stack = Bvh4Stack::new();
+        for _ in 0..4 {
+            let ray = random_ray(rng, 2.0);
+            let closest = bvh.closest_hit(&ray, |id, r| scene.intersect(id, r));
+            let any = bvh.any_hit(&ray, |id| scene.intersect(id, &ray).is_some());
+            let cb = bvh.closest_triangle_with(&mut stack, &ray, &blocks);
+            let ob = bvh.occluded_triangles_with(&mut stack, &ray, &blocks);
+            if valid.is_ok() {
+                prop_assert!(closest.is_ok() && any.is_ok());
+                // Blocks may still be misaligned by a count edit; anything else is fine.
+                prop_assert!(cb.is_ok() || cb == Err(BvhError::LeafOutOfRange));
+                prop_assert!(ob.is_ok() || ob == Err(BvhError::LeafOutOfRange));
+            }
+        }
+    }
+}

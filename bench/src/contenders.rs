@@ -4,9 +4,9 @@ use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::RayHit;
-use whitted::bvh::Bvh;
+use whitted::bvh::{Bvh, Bvh4, Bvh4Stack};
 use whitted::trace::Triangle;
-use whitted::{ray_triangle_pre, Ray, WatertightRay};
+use whitted::{ray_triangle_pre, Ray, Triangle4, WatertightRay};
 
 /// The nearest hit of one ray: the original triangle id (`MISS` for none) and `t`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,6 +37,40 @@ pub trait Contender: Sync {
     fn thread_setup(&self) {}
 }
 
+/// whitted's 4-wide BVH (`Bvh4`, converted once from obvhs's `Bvh2`) with its triangles in
+/// `Triangle4` blocks, four watertight tests at a time (`closest_triangle`,
+/// `occluded_triangles`): the kernel's fast path.
+pub struct Whitted4<'a> {
+    pub bvh: Bvh4<'a>,
+    pub blocks: &'a [Triangle4],
+}
+
+impl Contender for Whitted4<'_> {
+    fn name(&self) -> &'static str {
+        "whitted"
+    }
+
+    fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {
+        let mut stack = Bvh4Stack::new();
+        for (ray, o) in rays.iter().zip(out) {
+            *o = match self.bvh.closest_triangle_with(&mut stack, ray, self.blocks) {
+                Ok(Some((prim, h))) => Nearest { prim, t: h.t },
+                _ => Nearest::MISS,
+            };
+        }
+    }
+
+    fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
+        let mut stack = Bvh4Stack::new();
+        for (ray, o) in rays.iter().zip(out) {
+            *o = self
+                .bvh
+                .occluded_triangles_with(&mut stack, ray, self.blocks)
+                .unwrap_or(false);
+        }
+    }
+}
+
 /// whitted's kernel over obvhs's `Bvh2` nodes (zero-copy `Bvh` view), watertight triangles
 /// with the per-ray precomputation ([`WatertightRay`]) built once per ray.
 pub struct Whitted<'a> {
@@ -46,7 +80,7 @@ pub struct Whitted<'a> {
 
 impl Contender for Whitted<'_> {
     fn name(&self) -> &'static str {
-        "whitted"
+        "whitted-bvh2"
     }
 
     fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {

@@ -17,10 +17,10 @@ mod rays;
 use std::time::{Duration, Instant};
 
 use argh::FromArgs;
-use contenders::{Contender, Nearest, ObvhsBvh2, ObvhsCwBvh, Whitted};
+use contenders::{Contender, Nearest, ObvhsBvh2, ObvhsCwBvh, Whitted, Whitted4};
 use rayon::prelude::*;
 use serde::Serialize;
-use whitted::bvh::{build_bvh, BuildQuality};
+use whitted::bvh::{build_bvh, build_bvh4, BuildQuality};
 use whitted::trace::Triangle;
 use whitted::Ray;
 
@@ -53,6 +53,13 @@ struct Args {
     /// a machine busy with other work)
     #[argh(switch)]
     cpu_time: bool,
+    /// also time whitted's binary traversal over obvhs's Bvh2 (contender `whitted-bvh2`)
+    #[argh(switch)]
+    with_bvh2: bool,
+    /// time only these contenders (repeatable; default: all); whitted always runs first, as
+    /// the reference of the mismatch counts
+    #[argh(option)]
+    only: Vec<String>,
 }
 
 /// One row of `--json`.
@@ -272,6 +279,21 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     );
     let cw_build = start.elapsed();
 
+    let start = Instant::now();
+    // whitted's own 4-wide BVH: obvhs PLOC (same preset, binary leaves of at most 4), then
+    // the host-side collapse; the time counts both.
+    let owned4 = build_bvh4(&triangles, &[], BuildQuality::Medium);
+    let blocks = owned4.triangle_blocks(&triangles);
+    let build4 = start.elapsed();
+    owned4
+        .as_bvh4()
+        .validate(tris.len())
+        .expect("the 4-wide conversion is valid");
+    let whitted4 = Whitted4 {
+        bvh: owned4.as_bvh4(),
+        blocks: &blocks,
+    };
+    let bvh4_bytes = owned4.memory_bytes();
     let whitted = Whitted { bvh, tris };
     let obvhs2 = ObvhsBvh2 {
         bvh: &owned.bvh2,
@@ -289,7 +311,14 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     println!("| contender | BVH | build (ms) | BVH bytes / triangle |");
     println!("|---|---|---:|---:|");
     println!(
-        "| whitted, obvhs-bvh2 | obvhs Bvh2 (PLOC medium_build, leaves <= 8), one build shared | {:.1} | {:.1} |",
+        "| whitted | whitted Bvh4 ({} nodes, {:.0} % of block lanes used) from obvhs PLOC medium_build with leaves <= 4, Triangle4 blocks (copies of the vertices) | {:.1} | {:.1} |",
+        owned4.nodes.len(),
+        100.0 * owned4.lane_fill(),
+        build4.as_secs_f64() * 1e3,
+        per_tri(bvh4_bytes)
+    );
+    println!(
+        "| whitted-bvh2, obvhs-bvh2 | obvhs Bvh2 (PLOC medium_build, leaves <= 8), one build shared | {:.1} | {:.1} |",
         whitted_build.as_secs_f64() * 1e3,
         per_tri(bvh2_bytes)
     );
@@ -312,9 +341,18 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         per_tri(embree.commit_bytes)
     );
 
-    let mut contenders: Vec<&dyn Contender> = vec![&whitted, &obvhs2, &obvhs_cw];
+    let mut contenders: Vec<&dyn Contender> = vec![&whitted4];
+    if args.with_bvh2 {
+        contenders.push(&whitted);
+    }
+    contenders.extend([&obvhs2 as &dyn Contender, &obvhs_cw]);
     #[cfg(feature = "embree")]
     contenders.push(&embree);
+    if !args.only.is_empty() {
+        let keep =
+            |c: &&dyn Contender| c.name() == "whitted" || args.only.iter().any(|o| o == c.name());
+        contenders.retain(keep);
+    }
 
     let camera = rays::Camera::framing(name, lo, hi);
     let primary = camera.primary_rays(args.width, args.height);

@@ -1,7 +1,7 @@
 //! The node of whitted's own 4-wide BVH, converted once on the host from a binary one.
 
 /// A child slot of a [`Bvh4Node`] that holds nothing (`child[i] == EMPTY_CHILD`,
-/// `count[i] == 0`); its box is never tested.
+/// `count[i] == 0`, and the inverted infinite box of [`Bvh4Node::EMPTY`]).
 ///
 /// ```
 /// assert_eq!(whitted::bvh::EMPTY_CHILD, u32::MAX);
@@ -31,7 +31,9 @@ pub const BVH4_WIDTH: usize = 4;
 /// - `min[axis][i]`, `max[axis][i]`: its box (`axis` 0, 1, 2 = x, y, z);
 /// - `count[i] == 0`, `child[i] != EMPTY_CHILD`: an inner node, `nodes[child[i]]`;
 /// - `count[i] > 0`: a leaf over the slots `primitive_indices[child[i] .. child[i] + count[i]]`;
-/// - `count[i] == 0`, `child[i] == EMPTY_CHILD`: no child ([`EMPTY_CHILD`]); its box is ignored.
+/// - `count[i] == 0`, `child[i] == EMPTY_CHILD`: no child ([`EMPTY_CHILD`]); its box must be
+///   the inverted infinite box of [`Bvh4Node::EMPTY`] (`+inf` minima, `-inf` maxima), which no
+///   ray enters, so traversal needs no separate mask of used children.
 ///
 /// The root is `nodes[0]`; the scene's bounds are the union of its children's boxes.
 ///

@@ -3,7 +3,7 @@ use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
 use super::node4::{Bvh4Node, EMPTY_CHILD, EMPTY_SLOT};
 use super::traverse::{far_bound, widen_min};
 use crate::{Hit, Ray, Triangle4, WatertightRay};
-use glam::{BVec4A, Vec4};
+use glam::Vec4;
 
 /// The fixed number of entries of the 4-wide traversal stack: every inner node visited pushes
 /// at most three of its children, and the pending entries are siblings of the nodes on the
@@ -159,18 +159,6 @@ impl SlabRay4 {
     }
 }
 
-/// The bitmask of `node`'s non-empty children.
-#[inline(always)]
-fn used_children(node: &Bvh4Node) -> u32 {
-    let used = BVec4A::new(
-        node.count[0] != 0 || node.child[0] != EMPTY_CHILD,
-        node.count[1] != 0 || node.child[1] != EMPTY_CHILD,
-        node.count[2] != 0 || node.child[2] != EMPTY_CHILD,
-        node.count[3] != 0 || node.child[3] != EMPTY_CHILD,
-    );
-    used.bitmask()
-}
-
 impl<'a> Bvh4<'a> {
     /// Borrows `nodes` and `primitive_indices` (no check: see [`Bvh4::validate`]).
     ///
@@ -268,8 +256,9 @@ impl<'a> Bvh4<'a> {
                     return Err(BvhError::Cycle);
                 }
                 budget -= 1;
-                let (hit, t_entry) = slab.test(node, t_far);
-                let hits = hit & used_children(node);
+                // Empty children have inverted infinite boxes, which no ray enters (validate
+                // checks it; an empty child that is entered anyway is ChildOutOfRange below).
+                let (hits, t_entry) = slab.test(node, t_far);
                 if hits != 0 {
                     let t_entry = t_entry.to_array();
                     let at = |i: usize| Pending {
@@ -493,7 +482,8 @@ impl<'a> Bvh4<'a> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
-        let pre = WatertightRay::new(ray);
+        // The watertight set-up, once per ray, and only for rays that reach a leaf.
+        let mut pre: Option<WatertightRay> = None;
         let mut best: Option<(u32, Hit)> = None;
         let mut probe = *ray;
         let mut error = None;
@@ -505,9 +495,10 @@ impl<'a> Bvh4<'a> {
                     return true;
                 }
             };
+            let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             for block in leaf {
                 probe.t_max = *t_max;
-                if let Some((lane, hit)) = block.closest(&pre, &probe) {
+                if let Some((lane, hit)) = block.closest(pre, &probe) {
                     *t_max = hit.t;
                     best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
                 }
@@ -555,12 +546,15 @@ impl<'a> Bvh4<'a> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<bool, BvhError> {
-        let pre = WatertightRay::new(ray);
+        let mut pre: Option<WatertightRay> = None;
         let mut error = None;
         let found =
             self.visit_leaves_with(stack, ray, |first, count, _| {
                 match Self::leaf_blocks(first, count, blocks) {
-                    Ok(leaf) => leaf.iter().any(|b| b.any(&pre, ray)),
+                    Ok(leaf) => {
+                        let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
+                        leaf.iter().any(|b| b.any(pre, ray))
+                    }
                     Err(e) => {
                         error = Some(e);
                         true

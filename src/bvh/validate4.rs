@@ -47,8 +47,11 @@ impl Bvh4<'_> {
     /// - no NaN coordinate in a used child's box ([`BvhError::NanBox`]) and every child box
     ///   of a node inside the box its parent gives that node ([`BvhError::BoxNotNested`]).
     ///
-    /// Empty children ([`EMPTY_CHILD`](crate::bvh::EMPTY_CHILD)) are ignored whatever their
-    /// boxes. An empty `nodes` is an empty scene: `Ok`.
+    /// - every empty child ([`EMPTY_CHILD`](crate::bvh::EMPTY_CHILD)) has the inverted
+    ///   infinite box of [`Bvh4Node::EMPTY`] ([`BvhError::ChildOutOfRange`] otherwise: traversal
+    ///   would enter it and find no node there).
+    ///
+    /// An empty `nodes` is an empty scene: `Ok`.
     ///
     /// ```
     /// use whitted::bvh::{Bvh4, Bvh4Node, BvhError};
@@ -107,6 +110,10 @@ impl Bvh4<'_> {
             };
             for i in 0..BVH4_WIDTH {
                 if node.is_empty(i) {
+                    // Traversal tests every box; an empty child must be one no ray enters.
+                    if node.child_box(i) != Bvh4Node::EMPTY.child_box(0) {
+                        return Err(BvhError::ChildOutOfRange);
+                    }
                     continue;
                 }
                 let b = node.child_box(i);
