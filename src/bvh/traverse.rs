@@ -258,7 +258,7 @@ pub const PRUNE_MARGIN: f32 = 1.0 / 1024.0;
 
 /// `t` moved toward +inf by [`PRUNE_MARGIN`] (relative; 0, infinities and NaN unchanged).
 #[inline(always)]
-fn widen_max(t: f32) -> f32 {
+pub(super) fn widen_max(t: f32) -> f32 {
     if t > 0.0 {
         t * (1.0 + PRUNE_MARGIN)
     } else {

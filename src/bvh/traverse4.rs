@@ -1,7 +1,7 @@
 use super::aabb::{inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
 use super::node4::{Bvh4Node, EMPTY_CHILD, EMPTY_SLOT};
-use super::traverse::{far_bound, widen_min};
+use super::traverse::{far_bound, widen_max, widen_min};
 use crate::{Hit, Ray, Triangle4, WatertightRay};
 use glam::Vec4;
 
@@ -124,14 +124,21 @@ impl SlabRay4 {
         }
     }
 
-    /// The four children's boxes against the segment whose padded far bound is `t_far`:
-    /// lane `i` is exactly `ray_aabb(origin, inv, t_min, t_max, box_i)` (the scalar test's
-    /// operations and comparisons lane-wise, in its order; a NaN slab distance constrains
-    /// nothing). Returns the bitmask of boxes hit and the entry distances.
+    /// The four children's boxes against the segment `(t_min, t_max)` whose widened far end
+    /// is `t_wide` (`widen_max(t_max)`): lane `i` decides exactly as
+    /// `ray_aabb(origin, inv, t_min, t_wide, box_i)` and returns its entry distance (test
+    /// `slab_ray4_matches_ray_aabb_bit_for_bit`). Returns the bitmask of boxes hit and the
+    /// entry distances.
+    ///
+    /// `ray_aabb` pads every far distance and `t_max` (Ize's `1 + 2γ(3)`) and takes their
+    /// minimum; here the minimum is taken first and padded once. The padding is monotone
+    /// (`x <= y` implies `pad(x) <= pad(y)` after rounding), so `pad(min) == min(pad)` and the
+    /// decisions are the same; a NaN slab distance constrains nothing in both (it fails every
+    /// comparison), and the running bounds are never NaN (`t_min`, `t_wide` are not).
     #[inline(always)]
-    fn test(&self, node: &Bvh4Node, t_far: f32) -> (u32, Vec4) {
+    fn test(&self, node: &Bvh4Node, t_wide: f32) -> (u32, Vec4) {
         let mut t0 = self.t_min;
-        let mut t1 = Vec4::splat(t_far);
+        let mut t1 = Vec4::splat(t_wide);
         for axis in 0..3 {
             let (Some(lo), Some(hi), Some(o), Some(inv), Some(&neg)) = (
                 node.min.get(axis),
@@ -146,15 +153,15 @@ impl SlabRay4 {
             let (entry, exit) = if neg { (hi, lo) } else { (lo, hi) };
             let near = (entry - *o) * *inv;
             let far = (exit - *o) * *inv;
-            // pad_far lane-wise: NaN fails the comparison and stays NaN, as in the scalar form.
-            let far = Vec4::select(
-                far.cmpgt(Vec4::ZERO),
-                far * SLAB_FAR_SCALE,
-                far * SLAB_FAR_SCALE_NEG,
-            );
             t0 = Vec4::select(near.cmpgt(t0), near, t0);
             t1 = Vec4::select(far.cmplt(t1), far, t1);
         }
+        // pad_far lane-wise, once.
+        let t1 = Vec4::select(
+            t1.cmpgt(Vec4::ZERO),
+            t1 * SLAB_FAR_SCALE,
+            t1 * SLAB_FAR_SCALE_NEG,
+        );
         (t0.cmple(t1).bitmask(), t0)
     }
 }
@@ -236,7 +243,9 @@ impl<'a> Bvh4<'a> {
         let stack = &mut stack.entries;
         let slab = SlabRay4::new(ray);
         let mut t_max = ray.t_max;
+        // The padded far bound of the stack pops, and the widened one of the box tests.
         let mut t_far = far_bound(t_max);
+        let mut t_wide = widen_max(t_max);
         let mut len = 0usize;
         let mut budget = self.nodes.len();
         // The root node itself has no box: its children are tested on the first visit.
@@ -247,6 +256,7 @@ impl<'a> Bvh4<'a> {
                     return Ok(true);
                 }
                 t_far = far_bound(t_max);
+                t_wide = widen_max(t_max);
             } else {
                 let node = self
                     .nodes
@@ -258,7 +268,7 @@ impl<'a> Bvh4<'a> {
                 budget -= 1;
                 // Empty children have inverted infinite boxes, which no ray enters (validate
                 // checks it; an empty child that is entered anyway is ChildOutOfRange below).
-                let (hits, t_entry) = slab.test(node, t_far);
+                let (hits, t_entry) = slab.test(node, t_wide);
                 if hits != 0 {
                     let t_entry = t_entry.to_array();
                     let at = |i: usize| Pending {
@@ -565,5 +575,80 @@ impl<'a> Bvh4<'a> {
             Some(e) => Err(e),
             None => Ok(found),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bvh::ray_aabb;
+    use glam::Vec3;
+
+    /// Each lane of the 4-wide box test decides as `ray_aabb` does and returns its entry
+    /// distance bits, on every combination of special values (±0, ±inf, NaN, huge, tiny).
+    #[test]
+    fn slab_ray4_matches_ray_aabb_bit_for_bit() {
+        let values = [
+            f32::NEG_INFINITY,
+            -1e30,
+            -2.0,
+            -1.0,
+            -0.0,
+            0.0,
+            1e-30,
+            0.5,
+            1.0,
+            3.0,
+            1e30,
+            f32::INFINITY,
+            f32::NAN,
+        ];
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut pick = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            values[(state % values.len() as u64) as usize]
+        };
+        let (mut compared, mut hits) = (0, 0);
+        for _ in 0..100_000 {
+            let v = |p: &mut dyn FnMut() -> f32| Vec3::new(p(), p(), p());
+            let (origin, dir) = (v(&mut pick), v(&mut pick));
+            let ray = Ray::segment(origin, dir, pick(), pick());
+            if !ray.is_valid() {
+                continue;
+            }
+            let t_max = pick();
+            if t_max.is_nan() {
+                continue; // traversal's t_max is never NaN (the ray's is not, hits are not)
+            }
+            let mut node = Bvh4Node::EMPTY;
+            let mut boxes = [(Vec3::ZERO, Vec3::ZERO); 4];
+            for (i, b) in boxes.iter_mut().enumerate() {
+                *b = (v(&mut pick), v(&mut pick));
+                node.set_child(i, b.0.to_array(), b.1.to_array(), 0, 1);
+            }
+            let slab = SlabRay4::new(&ray);
+            let (mask, t0) = slab.test(&node, widen_max(t_max));
+            for (i, &(lo, hi)) in boxes.iter().enumerate() {
+                let expected = ray_aabb(
+                    origin,
+                    inv_dir(dir),
+                    widen_min(ray.t_min),
+                    widen_max(t_max),
+                    lo,
+                    hi,
+                );
+                let got = (mask >> i & 1 == 1).then(|| t0.to_array()[i]);
+                assert_eq!(
+                    got.map(f32::to_bits),
+                    expected.map(f32::to_bits),
+                    "{ray:?} {lo} {hi} {t_max}"
+                );
+                compared += 1;
+                hits += expected.is_some() as usize;
+            }
+        }
+        assert!(compared > 40_000 && hits > 1_000, "{compared} {hits}");
     }
 }
