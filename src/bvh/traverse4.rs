@@ -235,6 +235,19 @@ impl<'a> Bvh4<'a> {
         &self,
         stack: &mut Bvh4Stack,
         ray: &Ray,
+        on_leaf: F,
+    ) -> Result<bool, BvhError> {
+        self.walk::<true, F>(stack, ray, on_leaf)
+    }
+
+    /// The walk behind [`Bvh4::visit_leaves_with`]; `ORDERED == false` (occlusion queries,
+    /// which stop at any blocker or visit all of them) skips sorting the children by entry
+    /// distance and visits them in child order.
+    #[inline(always)]
+    fn walk<const ORDERED: bool, F: FnMut(u32, u32, &mut f32) -> bool>(
+        &self,
+        stack: &mut Bvh4Stack,
+        ray: &Ray,
         mut on_leaf: F,
     ) -> Result<bool, BvhError> {
         if self.nodes.is_empty() || !ray.is_valid() {
@@ -280,6 +293,19 @@ impl<'a> Bvh4<'a> {
                     let rest = hits & (hits - 1);
                     if rest == 0 {
                         // One child hit: descend, nothing to push.
+                        let p = at(first);
+                        (child, count) = (p.child, p.count);
+                        continue;
+                    }
+                    if !ORDERED {
+                        // Occlusion: no order needed; descend into the first, push the rest.
+                        let mut more = rest;
+                        while more != 0 {
+                            let slot = stack.get_mut(len).ok_or(BvhError::StackOverflow)?;
+                            *slot = at(more.trailing_zeros() as usize);
+                            more &= more - 1;
+                            len += 1;
+                        }
                         let p = at(first);
                         (child, count) = (p.child, p.count);
                         continue;
@@ -419,11 +445,13 @@ impl<'a> Bvh4<'a> {
     ) -> Result<bool, BvhError> {
         let mut error = None;
         let found =
-            self.visit_leaves(ray, |first, count, _| match self.leaf_slots(first, count) {
-                Ok(slots) => slots.iter().any(|&p| p != EMPTY_SLOT && visit(p)),
-                Err(e) => {
-                    error = Some(e);
-                    true
+            self.walk::<false, _>(&mut Bvh4Stack::new(), ray, |first, count, _| {
+                match self.leaf_slots(first, count) {
+                    Ok(slots) => slots.iter().any(|&p| p != EMPTY_SLOT && visit(p)),
+                    Err(e) => {
+                        error = Some(e);
+                        true
+                    }
                 }
             })?;
         match error {
@@ -559,7 +587,7 @@ impl<'a> Bvh4<'a> {
         let mut pre: Option<WatertightRay> = None;
         let mut error = None;
         let found =
-            self.visit_leaves_with(stack, ray, |first, count, _| {
+            self.walk::<false, _>(stack, ray, |first, count, _| {
                 match Self::leaf_blocks(first, count, blocks) {
                     Ok(leaf) => {
                         let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
