@@ -612,6 +612,33 @@ mod tests {
     use crate::bvh::ray_aabb;
     use glam::Vec3;
 
+    /// Calls `validate` and the block queries on opaque (black-boxed) input, so that the
+    /// `whitted_no_panic` build must prove `validate` panic-free (the block queries are not
+    /// proven: their out-of-line scalar calls defeat the proof); pins one closed-form answer.
+    #[test]
+    fn block_queries_on_opaque_input() {
+        let mut root = Bvh4Node::EMPTY;
+        root.set_child(0, [0.0, 0.0, -2.0], [1.0, 1.0, -2.0], 0, 4);
+        let nodes = core::hint::black_box([root]);
+        let tri = [
+            Vec3::new(0.0, 0.0, -2.0),
+            Vec3::new(1.0, 0.0, -2.0),
+            Vec3::new(0.0, 1.0, -2.0),
+        ];
+        let blocks = core::hint::black_box([Triangle4::new(&[(7, tri)])]);
+        let bvh = Bvh4::new(&nodes, &[]);
+        let slots = core::hint::black_box([7, EMPTY_SLOT, EMPTY_SLOT, EMPTY_SLOT]);
+        assert_eq!(Bvh4::new(&nodes, &slots).validate(8), Ok(()));
+        let mut stack = Bvh4Stack::new();
+        let ray = core::hint::black_box(Ray::new(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z));
+        let hit = bvh.closest_triangle_with(&mut stack, &ray, &blocks);
+        assert_eq!(hit.map(|h| h.map(|(id, h)| (id, h.t))), Ok(Some((7, 2.0))));
+        assert_eq!(
+            bvh.occluded_triangles_with(&mut stack, &ray, &blocks),
+            Ok(true)
+        );
+    }
+
     /// Each lane of the 4-wide box test decides as `ray_aabb` does and returns its entry
     /// distance bits, on every combination of special values (±0, ±inf, NaN, huge, tiny).
     #[test]
