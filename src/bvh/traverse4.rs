@@ -310,6 +310,21 @@ impl<'a> Bvh4<'a> {
                         (child, count) = (p.child, p.count);
                         continue;
                     }
+                    if rest & (rest - 1) == 0 {
+                        // Two children hit (the common case): one comparison orders them (ties:
+                        // the lower child index first, as in the sort below).
+                        let (a, b) = (at(first), at(rest.trailing_zeros() as usize));
+                        let (near, far) = if b.t_entry < a.t_entry {
+                            (b, a)
+                        } else {
+                            (a, b)
+                        };
+                        let slot = stack.get_mut(len).ok_or(BvhError::StackOverflow)?;
+                        *slot = far;
+                        len += 1;
+                        (child, count) = (near.child, near.count);
+                        continue;
+                    }
                     // The hit children, sorted by entry distance (insertion sort of <= 4;
                     // strict comparison keeps lower child indices first on ties).
                     let mut sorted = [at(first); 4];
