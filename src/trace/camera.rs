@@ -1,6 +1,8 @@
 //! A pinhole camera, a thin lens around it, and the row-range renderers hosts parallelise over.
 
-use super::{trace, trace_sampled, PreparedScene, Sampler, TraceError, TraceOptions, TraceStats};
+use super::integrator::trace_with;
+use super::intersect::Scratch;
+use super::{PreparedScene, Sampler, TraceError, TraceOptions, TraceStats};
 use crate::{Ray, Vec3};
 
 /// A pinhole camera: the ray through normalised image coordinates `(sx, sy) ∈ [-1, 1]²` is
@@ -231,8 +233,12 @@ pub fn render_rows(
     stats: &mut TraceStats,
 ) -> Result<(), TraceError> {
     check_rows(width, height, y0, y1, out)?;
+    // One query scratch for all the pixels; each pixel is `trace` (the sampler of seed 0).
+    let mut scratch = Scratch::new();
     fill_rows(width, y0, y1, out, |x, y| {
-        trace(ps, &camera.pixel_ray(x, y, width, height), opts, stats)
+        let ray = camera.pixel_ray(x, y, width, height);
+        let mut sampler = Sampler::new(0, 0);
+        trace_with(ps, &ray, opts, &mut sampler, stats, &mut scratch)
     })
 }
 
@@ -309,6 +315,7 @@ pub fn render_rows_sampled(
         return Err(TraceError::InvalidParameter);
     }
     let (w, h) = (width as f32, height as f32);
+    let mut scratch = Scratch::new();
     fill_rows(width, y0, y1, out, |x, y| {
         let index = u64::from(y) * u64::from(width) + u64::from(x);
         let mut sampler = Sampler::new(sampling.seed, index);
@@ -319,7 +326,7 @@ pub fn render_rows_sampled(
             let sx = 2.0 * ((x as f32 + jx) / w) - 1.0;
             let sy = 1.0 - 2.0 * ((y as f32 + jy) / h);
             let ray = lens.ray(sx, sy, lu, lv);
-            sum += trace_sampled(ps, &ray, opts, &mut sampler, stats)?;
+            sum += trace_with(ps, &ray, opts, &mut sampler, stats, &mut scratch)?;
         }
         Ok(sum / spp as f32)
     })

@@ -1,6 +1,6 @@
 //! The ray tree, walked depth-first with a fixed-size stack.
 
-use super::intersect::closest_hit;
+use super::intersect::{closest_hit, Scratch};
 use super::media::MediumStack;
 use super::options::{Termination, MAX_DEPTH};
 use super::shade::{local, spawn};
@@ -114,6 +114,18 @@ pub fn trace_sampled(
     sampler: &mut Sampler,
     stats: &mut TraceStats,
 ) -> Result<Vec3, TraceError> {
+    trace_with(ps, ray, opts, sampler, stats, &mut Scratch::new())
+}
+
+/// [`trace_sampled`] with the caller's query scratch (the renderers keep one per call).
+pub(crate) fn trace_with(
+    ps: &PreparedScene<'_>,
+    ray: &Ray,
+    opts: &TraceOptions,
+    sampler: &mut Sampler,
+    stats: &mut TraceStats,
+    scratch: &mut Scratch,
+) -> Result<Vec3, TraceError> {
     if opts.max_depth > MAX_DEPTH {
         return Err(TraceError::DepthOverMaximum);
     }
@@ -123,13 +135,17 @@ pub fn trace_sampled(
     let f = ps.features;
     // Model only what the scene requires: each combination is its own monomorphised loop.
     match (f.reflection || f.transmission, f.transmission, f.absorption) {
-        (false, _, _) => trace_tree::<false, false, false, 1>(ps, ray, opts, sampler, stats),
-        (true, false, _) => trace_tree::<true, false, false, 1>(ps, ray, opts, sampler, stats),
+        (false, _, _) => {
+            trace_tree::<false, false, false, 1>(ps, ray, opts, sampler, stats, scratch)
+        }
+        (true, false, _) => {
+            trace_tree::<true, false, false, 1>(ps, ray, opts, sampler, stats, scratch)
+        }
         (true, true, false) => {
-            trace_tree::<true, true, false, TREE_STACK>(ps, ray, opts, sampler, stats)
+            trace_tree::<true, true, false, TREE_STACK>(ps, ray, opts, sampler, stats, scratch)
         }
         (true, true, true) => {
-            trace_tree::<true, true, true, TREE_STACK>(ps, ray, opts, sampler, stats)
+            trace_tree::<true, true, true, TREE_STACK>(ps, ray, opts, sampler, stats, scratch)
         }
     }
 }
@@ -212,6 +228,7 @@ fn trace_tree<const REFLECT: bool, const TRANSMIT: bool, const ABSORB: bool, con
     opts: &TraceOptions,
     sampler: &mut Sampler,
     stats: &mut TraceStats,
+    scratch: &mut Scratch,
 ) -> Result<Vec3, TraceError> {
     let mut media = MediumStack::EMPTY;
     if TRANSMIT && ps.scene.camera_medium != NO_MEDIUM {
@@ -249,7 +266,7 @@ fn trace_tree<const REFLECT: bool, const TRANSMIT: bool, const ABSORB: bool, con
         } else {
             Vec3::ZERO
         };
-        let Some(sh) = closest_hit(ps, &p.ray, opts)? else {
+        let Some(sh) = closest_hit(ps, &p.ray, opts, scratch)? else {
             if ABSORB && sigma != Vec3::ZERO {
                 w *= optics::beer(sigma, f32::INFINITY);
             }
@@ -264,8 +281,9 @@ fn trace_tree<const REFLECT: bool, const TRANSMIT: bool, const ABSORB: bool, con
         let n = sh.hit.normal;
         let n_f = if d.dot(n) < 0.0 { n } else { -n };
         let here = sh.hit.point;
-        color +=
-            w * local::<TRANSMIT, ABSORB>(ps, opts, mat, here, n_f, d, &p.media, sampler, stats)?;
+        color += w * local::<TRANSMIT, ABSORB>(
+            ps, opts, mat, here, n_f, d, &p.media, sampler, stats, scratch,
+        )?;
         if !REFLECT || !mat.reflects() {
             continue;
         }

@@ -1,9 +1,10 @@
 //! Scene queries: the nearest surface along a ray, and what a shadow ray lets through.
 
-use super::{PreparedScene, Scene, TraceError, TraceOptions};
+use super::{PreparedScene, Scene, SceneBvh4, TraceError, TraceOptions};
+use crate::bvh::{Bvh4Stack, BvhError, BVH4_WIDTH, EMPTY_SLOT};
 use crate::{
-    optics, ray_plane, ray_triangle, ray_triangle_fast, ray_triangle_pre, Hit, Ray, TriangleTest,
-    Vec3, WatertightRay,
+    optics, ray_plane, ray_triangle, ray_triangle_fast, ray_triangle_pre, Hit, Ray, Triangle4,
+    TriangleTest, Vec3, WatertightRay,
 };
 
 use super::material::SurfaceFresnel;
@@ -58,6 +59,218 @@ impl<'s, 'a> Primitives<'s, 'a> {
     }
 }
 
+/// Scratch memory of one trace's scene queries: the 4-wide traversal stack (2.3 KB), made on
+/// the first query through [`Scene::bvh4`] and reused by every later one (its contents on
+/// entry do not matter), so a scene without `bvh4` never initialises it.
+pub(crate) struct Scratch {
+    stack: Option<Bvh4Stack>,
+}
+
+impl Scratch {
+    /// No stack yet.
+    #[inline]
+    pub(crate) const fn new() -> Self {
+        Scratch { stack: None }
+    }
+
+    #[inline]
+    fn stack(&mut self) -> &mut Bvh4Stack {
+        self.stack.get_or_insert_with(Bvh4Stack::new)
+    }
+}
+
+/// The slots `first .. first + count` of a 4-wide leaf and their triangle blocks (whole
+/// blocks, as `prepare` checks; anything else is `LeafOutOfRange`).
+#[inline(always)]
+fn leaf4<'b>(
+    b4: &SceneBvh4<'b>,
+    first: u32,
+    count: u32,
+) -> Result<(&'b [u32], &'b [Triangle4]), BvhError> {
+    let w = BVH4_WIDTH as u32;
+    if first % w != 0 || count % w != 0 {
+        return Err(BvhError::LeafOutOfRange);
+    }
+    let start = first as usize;
+    let end = start
+        .checked_add(count as usize)
+        .ok_or(BvhError::LeafOutOfRange)?;
+    let slots = b4
+        .bvh
+        .primitive_indices
+        .get(start..end)
+        .ok_or(BvhError::LeafOutOfRange)?;
+    let blocks = b4
+        .triangle_blocks
+        .get(start / BVH4_WIDTH..end / BVH4_WIDTH)
+        .ok_or(BvhError::LeafOutOfRange)?;
+    Ok((slots, blocks))
+}
+
+/// True if slot `id` holds a sphere (not padding, not a triangle).
+#[inline(always)]
+fn is_sphere(s: &Scene<'_>, id: u32) -> bool {
+    id != EMPTY_SLOT && id as usize >= s.triangles.len()
+}
+
+/// True when the triangles are tested in blocks: the watertight test on a scene with triangles.
+#[inline(always)]
+fn block_tested(s: &Scene<'_>, opts: &TraceOptions) -> bool {
+    !s.triangles.is_empty() && opts.triangle_test == TriangleTest::Watertight
+}
+
+/// Slot `id` against `probe` (whose `t_max` becomes the nearest hit so far): the per-slot
+/// step of [`Bvh4::closest_hit`](crate::bvh::Bvh4::closest_hit).
+#[inline(always)]
+fn closest_slot(
+    prims: &Primitives<'_, '_>,
+    id: u32,
+    probe: &mut Ray,
+    t_max: &mut f32,
+    best: &mut Option<(u32, Hit)>,
+) {
+    probe.t_max = *t_max;
+    if let Some(hit) = prims.hit(id, probe) {
+        if hit.t > probe.t_min && hit.t < *t_max {
+            *t_max = hit.t;
+            *best = Some((id, hit));
+        }
+    }
+}
+
+/// The nearest BVH primitive along `ray` through the 4-wide BVH: triangles four at a time
+/// with the watertight test, spheres (and Möller–Trumbore triangles) one slot at a time. A
+/// scene of triangles alone takes the block query without looking at the slots.
+fn closest4(
+    s: &Scene<'_>,
+    b4: &SceneBvh4<'_>,
+    opts: &TraceOptions,
+    ray: &Ray,
+    stack: &mut Bvh4Stack,
+) -> Result<Option<(u32, Hit)>, BvhError> {
+    if block_tested(s, opts) && s.spheres.is_empty() {
+        return b4.bvh.closest_triangle_with(stack, ray, b4.triangle_blocks);
+    }
+    let prims = Primitives::new(s, opts, ray);
+    let mut best: Option<(u32, Hit)> = None;
+    let mut probe = *ray;
+    let mut error = None;
+    b4.bvh
+        .visit_leaves_with(stack, ray, |first, count, t_max| {
+            let (slots, blocks) = match leaf4(b4, first, count) {
+                Ok(leaf) => leaf,
+                Err(e) => {
+                    error = Some(e);
+                    return true;
+                }
+            };
+            match &prims.pre {
+                // Triangles and spheres: each block's triangles at once, then its spheres.
+                Some(pre) => {
+                    for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
+                        probe.t_max = *t_max;
+                        if let Some((lane, hit)) = block.closest(pre, &probe) {
+                            *t_max = hit.t;
+                            best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
+                        }
+                        for &id in ids {
+                            if is_sphere(s, id) {
+                                closest_slot(&prims, id, &mut probe, t_max, &mut best);
+                            }
+                        }
+                    }
+                }
+                None => {
+                    for &id in slots {
+                        if id != EMPTY_SLOT {
+                            closest_slot(&prims, id, &mut probe, t_max, &mut best);
+                        }
+                    }
+                }
+            }
+            false
+        })?;
+    error.map_or(Ok(best), Err)
+}
+
+/// True when a BVH primitive lies on the segment, through the 4-wide BVH (early out).
+fn occluded4(
+    s: &Scene<'_>,
+    b4: &SceneBvh4<'_>,
+    opts: &TraceOptions,
+    ray: &Ray,
+    stack: &mut Bvh4Stack,
+) -> Result<bool, BvhError> {
+    if block_tested(s, opts) && s.spheres.is_empty() {
+        return b4
+            .bvh
+            .occluded_triangles_with(stack, ray, b4.triangle_blocks);
+    }
+    let prims = Primitives::new(s, opts, ray);
+    let mut error = None;
+    let found = b4.bvh.visit_leaves_with(stack, ray, |first, count, _| {
+        let (slots, blocks) = match leaf4(b4, first, count) {
+            Ok(leaf) => leaf,
+            Err(e) => {
+                error = Some(e);
+                return true;
+            }
+        };
+        match &prims.pre {
+            Some(pre) => blocks
+                .iter()
+                .zip(slots.chunks_exact(BVH4_WIDTH))
+                .any(|(block, ids)| {
+                    block.any(pre, ray)
+                        || ids
+                            .iter()
+                            .any(|&id| is_sphere(s, id) && prims.hit(id, ray).is_some())
+                }),
+            None => slots
+                .iter()
+                .any(|&id| id != EMPTY_SLOT && prims.hit(id, ray).is_some()),
+        }
+    })?;
+    error.map_or(Ok(found), Err)
+}
+
+/// Visits every BVH primitive slot a 4-wide walk reaches along `ray` with `visit(id)` until it
+/// returns true (each primitive once: every id is in one slot). A triangle block whose four
+/// lanes all miss (`Triangle4::any`, exactly `ray_triangle_pre`'s answer) and that holds no
+/// sphere is skipped without visiting its slots.
+fn any_slot4(
+    s: &Scene<'_>,
+    b4: &SceneBvh4<'_>,
+    pre: Option<&WatertightRay>,
+    ray: &Ray,
+    stack: &mut Bvh4Stack,
+    mut visit: impl FnMut(u32) -> bool,
+) -> Result<bool, BvhError> {
+    let mut error = None;
+    let found = b4.bvh.visit_leaves_with(stack, ray, |first, count, _| {
+        let (slots, blocks) = match leaf4(b4, first, count) {
+            Ok(leaf) => leaf,
+            Err(e) => {
+                error = Some(e);
+                return true;
+            }
+        };
+        for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
+            if let Some(pre) = pre {
+                let spheres = !s.spheres.is_empty() && ids.iter().any(|&id| is_sphere(s, id));
+                if !spheres && !block.any(pre, ray) {
+                    continue;
+                }
+            }
+            if ids.iter().any(|&id| id != EMPTY_SLOT && visit(id)) {
+                return true;
+            }
+        }
+        false
+    })?;
+    error.map_or(Ok(found), Err)
+}
+
 /// Material index of BVH primitive `id` (validated by `prepare`).
 #[inline]
 fn primitive_material(s: &Scene<'_>, id: u32) -> u32 {
@@ -77,10 +290,16 @@ pub(crate) fn closest_hit(
     ps: &PreparedScene<'_>,
     ray: &Ray,
     opts: &TraceOptions,
+    scratch: &mut Scratch,
 ) -> Result<Option<SurfaceHit>, TraceError> {
     let s = &ps.scene;
-    let prims = Primitives::new(s, opts, ray);
-    let found = s.bvh.closest_hit(ray, |id, r| prims.hit(id, r))?;
+    let found = match &s.bvh4 {
+        Some(b4) => closest4(s, b4, opts, ray, scratch.stack())?,
+        None => {
+            let prims = Primitives::new(s, opts, ray);
+            s.bvh.closest_hit(ray, |id, r| prims.hit(id, r))?
+        }
+    };
     let mut best = found.map(|(id, hit)| SurfaceHit {
         hit,
         material: primitive_material(s, id),
@@ -103,6 +322,7 @@ pub(crate) fn occluded(
     ps: &PreparedScene<'_>,
     ray: &Ray,
     opts: &TraceOptions,
+    scratch: &mut Scratch,
 ) -> Result<bool, TraceError> {
     let s = &ps.scene;
     if s.planes
@@ -110,6 +330,9 @@ pub(crate) fn occluded(
         .any(|p| ray_plane(ray, p.normal, p.offset).is_some())
     {
         return Ok(true);
+    }
+    if let Some(b4) = &s.bvh4 {
+        return Ok(occluded4(s, b4, opts, ray, scratch.stack())?);
     }
     let prims = Primitives::new(s, opts, ray);
     Ok(s.bvh.any_hit(ray, |id| prims.hit(id, ray).is_some())?)
@@ -203,6 +426,7 @@ pub(crate) fn transmittance<const ABSORB: bool>(
     ray: &Ray,
     opts: &TraceOptions,
     open_sigma: Vec3,
+    scratch: &mut Scratch,
 ) -> Result<Vec3, TraceError> {
     let s = &ps.scene;
     let mut acc = ShadowAccumulator {
@@ -218,10 +442,21 @@ pub(crate) fn transmittance<const ABSORB: bool>(
         }
     }
     let prims = Primitives::new(s, opts, ray);
-    let blocked = s.bvh.any_hit(ray, |id| {
+    let blocks_light = |id| {
         let m = primitive_material(s, id);
         !for_each_crossing(&prims, id, ray, |hit| acc.cross(ps, m, ray.dir, hit))
-    })?;
+    };
+    let blocked = match &s.bvh4 {
+        Some(b4) => any_slot4(
+            s,
+            b4,
+            prims.pre.as_ref(),
+            ray,
+            scratch.stack(),
+            blocks_light,
+        )?,
+        None => s.bvh.any_hit(ray, blocks_light)?,
+    };
     if blocked {
         return Ok(Vec3::ZERO);
     }

@@ -1,10 +1,11 @@
 //! Host side (feature `obvhs`): a scene that owns its data and its obvhs-built BVH.
 
 use super::{
-    build_scene_bvh, AreaLight, Background, Light, Material, Plane, Scene, Sphere, Triangle,
-    NO_MEDIUM,
+    build_scene_bvh, AreaLight, Background, Light, Material, Plane, Scene, SceneBvh4, Sphere,
+    Triangle, NO_MEDIUM,
 };
-use crate::bvh::{BuildQuality, OwnedBvh};
+use crate::bvh::{BuildQuality, OwnedBvh, OwnedBvh4};
+use crate::Triangle4;
 use glam::Vec3;
 use std::vec::Vec;
 
@@ -48,7 +49,13 @@ pub struct OwnedScene {
     pub camera_medium: u32,
     /// BVH build quality used by [`OwnedScene::build`].
     pub quality: BuildQuality,
+    /// [`OwnedScene::build`] also converts the binary BVH into the 4-wide one
+    /// ([`OwnedBvh4::from_bvh`]) with its triangle blocks, and [`OwnedScene::scene`] lends it
+    /// as [`Scene::bvh4`], so the trace tests triangles four at a time (same nearest hits).
+    /// Off by default: the ready-made scenes trace the binary BVH, as the C ABI does.
+    pub wide_bvh: bool,
     bvh: Option<OwnedBvh>,
+    bvh4: Option<(OwnedBvh4, Vec<Triangle4>)>,
 }
 
 impl Default for OwnedScene {
@@ -67,7 +74,9 @@ impl Default for OwnedScene {
             background: Background::default(),
             camera_medium: NO_MEDIUM,
             quality: BuildQuality::default(),
+            wide_bvh: false,
             bvh: None,
+            bvh4: None,
         }
     }
 }
@@ -124,20 +133,43 @@ impl OwnedScene {
         self.plane_materials.push(m);
     }
 
-    /// (Re)builds the BVH over the triangles and spheres.
+    /// (Re)builds the BVH over the triangles and spheres, and the 4-wide one too with
+    /// [`OwnedScene::wide_bvh`].
+    ///
+    /// ```
+    /// # use whitted::trace::{OwnedScene, Triangle};
+    /// # use whitted::Vec3;
+    /// let mut s = OwnedScene::default();
+    /// s.add_triangle(Triangle { a: Vec3::ZERO, b: Vec3::X, c: Vec3::Y }, 0);
+    /// s.materials.push(whitted::trace::Material::diffuse(Vec3::ONE));
+    /// s.build();
+    /// assert!(s.scene().prepare().is_ok() && s.scene().bvh4.is_none());
+    /// s.wide_bvh = true;
+    /// s.build();
+    /// assert!(s.scene().prepare().is_ok() && s.scene().bvh4.is_some());
+    /// ```
+    pub fn build(&mut self) {
+        let bvh = build_scene_bvh(&self.triangles, &self.spheres, self.quality);
+        self.bvh4 = None;
+        if self.wide_bvh {
+            // build_scene_bvh's trees always convert (valid, ids < u32::MAX, depth bounded).
+            if let Ok(wide) = OwnedBvh4::from_bvh(&bvh.as_bvh()) {
+                let tris: Vec<[Vec3; 3]> = self.triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
+                let blocks = wide.triangle_blocks(&tris);
+                self.bvh4 = Some((wide, blocks));
+            }
+        }
+        self.bvh = Some(bvh);
+    }
+
+    /// The 4-wide BVH built by [`OwnedScene::build`] with [`OwnedScene::wide_bvh`], if any.
     ///
     /// ```
     /// # use whitted::trace::OwnedScene;
-    /// let mut s = OwnedScene::default();
-    /// s.build();
-    /// assert!(s.scene().prepare().is_ok());
+    /// assert!(OwnedScene::default().bvh4().is_none());
     /// ```
-    pub fn build(&mut self) {
-        self.bvh = Some(build_scene_bvh(
-            &self.triangles,
-            &self.spheres,
-            self.quality,
-        ));
+    pub fn bvh4(&self) -> Option<&OwnedBvh4> {
+        self.bvh4.as_ref().map(|(b, _)| b)
     }
 
     /// The BVH built by [`OwnedScene::build`], if any.
@@ -163,6 +195,10 @@ impl OwnedScene {
                 .bvh
                 .as_ref()
                 .map_or(crate::bvh::Bvh::new(&[], &[]), OwnedBvh::as_bvh),
+            bvh4: self.bvh4.as_ref().map(|(b, blocks)| SceneBvh4 {
+                bvh: b.as_bvh4(),
+                triangle_blocks: blocks,
+            }),
             triangles: &self.triangles,
             triangle_materials: &self.triangle_materials,
             spheres: &self.spheres,

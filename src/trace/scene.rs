@@ -1,5 +1,6 @@
 use super::{Background, Material, TraceError};
-use crate::bvh::Bvh;
+use crate::bvh::{Bvh, Bvh4, BvhError, BVH4_WIDTH, EMPTY_SLOT};
+use crate::Triangle4;
 use glam::Vec3;
 
 /// Marks "no medium" where a material index of a medium is expected.
@@ -131,6 +132,80 @@ impl AreaLight {
     }
 }
 
+/// A 4-wide acceleration structure for a [`Scene`]: a [`Bvh4`] over the same primitive ids as
+/// [`Scene::bvh`] (triangles `0..triangles.len()`, then the spheres) and the scene's triangles
+/// as [`Triangle4`] blocks in its slot order (block `k` = slots `4k .. 4k + 4`), as
+/// [`build_bvh4`](crate::bvh::build_bvh4) (or [`OwnedBvh4::from_bvh`](crate::bvh::OwnedBvh4::from_bvh))
+/// and [`OwnedBvh4::triangle_blocks`](crate::bvh::OwnedBvh4::triangle_blocks) lay them out.
+/// [`build_scene_bvh4`] builds both for a scene's triangles and spheres.
+///
+/// [`Scene::prepare`] checks the layout: [`Bvh4::validate`], one block per four slots, every
+/// leaf whole blocks ([`BvhError::LeafOutOfRange`] otherwise), and every block lane exactly
+/// the slot's triangle, vertices bit for bit, or unused for a sphere or padding slot
+/// ([`BvhError::PrimitiveOutOfRange`] otherwise), so that the block tests find the same
+/// triangles the per-primitive tests would.
+///
+/// ```
+/// use whitted::bvh::BuildQuality;
+/// use whitted::trace::{build_scene_bvh4, Material, Scene, SceneBvh4, Triangle};
+/// use whitted::Vec3;
+/// let tris = [Triangle { a: Vec3::ZERO, b: Vec3::X, c: Vec3::Y }];
+/// let (bvh4, blocks) = build_scene_bvh4(&tris, &[], BuildQuality::Medium);
+/// let mats = [Material::diffuse(Vec3::ONE)];
+/// let scene = Scene {
+///     bvh4: Some(SceneBvh4 { bvh: bvh4.as_bvh4(), triangle_blocks: &blocks }),
+///     triangles: &tris,
+///     triangle_materials: &[0],
+///     materials: &mats,
+///     ..Scene::default()
+/// };
+/// assert!(scene.prepare().is_ok());
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct SceneBvh4<'a> {
+    /// The 4-wide BVH; its slots hold primitive ids as in [`Scene::bvh`].
+    pub bvh: Bvh4<'a>,
+    /// The triangles of its slots, four per block, in slot order.
+    pub triangle_blocks: &'a [Triangle4],
+}
+
+impl SceneBvh4<'_> {
+    /// The block layout check of [`Scene::prepare`] (after [`Bvh4::validate`]).
+    fn validate_blocks(&self, triangles: &[Triangle]) -> Result<(), BvhError> {
+        let slots = self.bvh.primitive_indices;
+        if slots.len() % BVH4_WIDTH != 0
+            || slots.len() / BVH4_WIDTH != self.triangle_blocks.len()
+            || self.bvh.nodes.iter().any(|n| {
+                n.child
+                    .iter()
+                    .zip(&n.count)
+                    .any(|(&c, &k)| k != 0 && (c % 4 != 0 || k % 4 != 0))
+            })
+        {
+            return Err(BvhError::LeafOutOfRange);
+        }
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        for (block, ids) in self
+            .triangle_blocks
+            .iter()
+            .zip(slots.chunks_exact(BVH4_WIDTH))
+        {
+            for (lane, &id) in ids.iter().enumerate() {
+                let expected = match triangles.get(id as usize) {
+                    Some(t) if id != EMPTY_SLOT => Some((id, [t.a, t.b, t.c].map(bits))),
+                    _ => None,
+                };
+                let got = block.lane(lane).map(|(i, v)| (i, v.map(bits)));
+                // `lane` is None exactly for an unused lane (id u32::MAX).
+                if got != expected {
+                    return Err(BvhError::PrimitiveOutOfRange);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// What a scene holds, derived once by [`Scene::prepare`]; the trace is specialised on it.
 ///
 /// ```
@@ -161,7 +236,8 @@ pub struct Features {
 ///
 /// Triangles and spheres live in the BVH, whose primitive ids are `0..triangles.len()` for the
 /// triangles followed by `triangles.len()..` for the spheres; planes are unbounded and tested
-/// separately.
+/// separately. When the host also supplies the 4-wide [`Scene::bvh4`], the trace walks it
+/// instead of [`Scene::bvh`] (which may then be empty).
 ///
 /// ```
 /// use whitted::trace::{Light, Material, Plane, Scene};
@@ -178,6 +254,13 @@ pub struct Features {
 pub struct Scene<'a> {
     /// The caller's BVH over triangles and spheres.
     pub bvh: Bvh<'a>,
+    /// An optional 4-wide BVH over the same primitives, with the triangles in 4-lane blocks;
+    /// when present the trace uses it instead of `bvh`, testing four triangles at once with
+    /// the watertight test ([`TriangleTest::Watertight`](crate::TriangleTest::Watertight);
+    /// Möller–Trumbore and spheres are tested one slot at a time). The nearest hit has the
+    /// same `t`, to the bit, as through `bvh`; only on an exact tie of two primitives at the
+    /// same `t` may the other one be reported (the trees visit leaves in different orders).
+    pub bvh4: Option<SceneBvh4<'a>>,
     /// Triangles.
     pub triangles: &'a [Triangle],
     /// Material index per triangle.
@@ -212,6 +295,7 @@ impl Default for Scene<'_> {
     fn default() -> Self {
         Scene {
             bvh: Bvh::new(&[], &[]),
+            bvh4: None,
             triangles: &[],
             triangle_materials: &[],
             spheres: &[],
@@ -231,7 +315,8 @@ impl Default for Scene<'_> {
 
 impl<'a> Scene<'a> {
     /// Validates the scene once (counts, BVH, material indices, parameters) and derives its
-    /// [`Features`]. Costs one pass over the BVH and the material indices.
+    /// [`Features`]. Costs one pass over the BVH and the material indices (and, with
+    /// [`Scene::bvh4`], one over the 4-wide BVH and its triangle blocks: see [`SceneBvh4`]).
     ///
     /// ```
     /// use whitted::trace::{Scene, TraceError};
@@ -248,6 +333,10 @@ impl<'a> Scene<'a> {
         }
         let prim_count = self.triangles.len().saturating_add(self.spheres.len());
         self.bvh.validate(prim_count)?;
+        if let Some(b4) = &self.bvh4 {
+            b4.bvh.validate(prim_count)?;
+            b4.validate_blocks(self.triangles)?;
+        }
         if !self.materials.iter().all(Material::is_valid)
             || !self.background.is_valid()
             || !self.ambient.is_finite()
@@ -379,4 +468,31 @@ pub fn build_scene_bvh(
     let tris: std::vec::Vec<[Vec3; 3]> = triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
     let sph: std::vec::Vec<(Vec3, f32)> = spheres.iter().map(|s| (s.center, s.radius)).collect();
     crate::bvh::build_bvh(&tris, &sph, quality)
+}
+
+/// Host side (feature `obvhs`): builds the 4-wide BVH over a scene's triangles and spheres
+/// ([`build_bvh4`](crate::bvh::build_bvh4), the same primitive ids as [`build_scene_bvh`]) and
+/// its triangle blocks, ready for [`SceneBvh4`].
+///
+/// ```
+/// use whitted::bvh::BuildQuality;
+/// use whitted::trace::{build_scene_bvh4, Sphere, Triangle};
+/// use whitted::Vec3;
+/// let tris = [Triangle { a: Vec3::ZERO, b: Vec3::X, c: Vec3::Y }];
+/// let spheres = [Sphere { center: Vec3::new(0.0, 0.0, -3.0), radius: 1.0 }];
+/// let (bvh4, blocks) = build_scene_bvh4(&tris, &spheres, BuildQuality::Medium);
+/// assert!(bvh4.as_bvh4().validate(2).is_ok());
+/// assert_eq!(blocks.len() * 4, bvh4.primitive_indices.len());
+/// ```
+#[cfg(feature = "obvhs")]
+pub fn build_scene_bvh4(
+    triangles: &[Triangle],
+    spheres: &[Sphere],
+    quality: crate::bvh::BuildQuality,
+) -> (crate::bvh::OwnedBvh4, std::vec::Vec<Triangle4>) {
+    let tris: std::vec::Vec<[Vec3; 3]> = triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
+    let sph: std::vec::Vec<(Vec3, f32)> = spheres.iter().map(|s| (s.center, s.radius)).collect();
+    let owned = crate::bvh::build_bvh4(&tris, &sph, quality);
+    let blocks = owned.triangle_blocks(&tris);
+    (owned, blocks)
 }

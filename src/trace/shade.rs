@@ -1,6 +1,6 @@
 //! Local shading at a hit: diffuse and ambient from shadow rays, and the Phong highlight.
 
-use super::intersect::{occluded, transmittance};
+use super::intersect::{occluded, transmittance, Scratch};
 use super::media::MediumStack;
 use super::options::{AmbientMode, SelfOcclusion};
 use super::{Material, PreparedScene, Sampler, TraceError, TraceOptions, TraceStats};
@@ -62,6 +62,7 @@ pub(crate) fn local<const TRANSMIT: bool, const ABSORB: bool>(
     media: &MediumStack,
     sampler: &mut Sampler,
     stats: &mut TraceStats,
+    scratch: &mut Scratch,
 ) -> Result<Vec3, TraceError> {
     let s = &ps.scene;
     let needs_visibility =
@@ -99,8 +100,8 @@ pub(crate) fn local<const TRANSMIT: bool, const ABSORB: bool>(
             let ray = shadow_ray(p, n_f, position, opts);
             stats.shadow_rays += 1;
             let v = if TRANSMIT {
-                transmittance::<ABSORB>(ps, &ray, opts, open_sigma)?
-            } else if occluded(ps, &ray, opts)? {
+                transmittance::<ABSORB>(ps, &ray, opts, open_sigma, scratch)?
+            } else if occluded(ps, &ray, opts, scratch)? {
                 Vec3::ZERO
             } else {
                 Vec3::ONE
