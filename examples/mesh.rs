@@ -34,6 +34,9 @@ struct Args {
     /// camera target "x,y,z"
     #[argh(option)]
     target: Option<String>,
+    /// trace the binary BVH only (default: the 4-wide BVH, triangles tested four at a time)
+    #[argh(switch)]
+    binary: bool,
 }
 
 fn vec3(s: &str) -> Vec3 {
@@ -65,6 +68,7 @@ fn main() {
 
     let mut s = OwnedScene::default();
     s.quality = BuildQuality::Medium;
+    s.wide_bvh = !args.binary;
     let wall = s.add_material(Material {
         k_a: 0.4,
         ..Material::diffuse(Vec3::new(0.8, 0.78, 0.72))
@@ -111,7 +115,15 @@ fn main() {
     s.background = Background::gradient(Vec3::splat(0.8), Vec3::new(0.3, 0.5, 0.9), Vec3::Y, 1.0);
     let t1 = std::time::Instant::now();
     s.build();
-    println!("BVH built in {:.2} s", t1.elapsed().as_secs_f64());
+    println!(
+        "BVH built in {:.2} s ({})",
+        t1.elapsed().as_secs_f64(),
+        if s.wide_bvh {
+            "binary and 4-wide"
+        } else {
+            "binary"
+        }
+    );
 
     let ps = s.scene().prepare().expect("valid scene");
     let camera = whitted::trace::Camera::look_at(
