@@ -471,3 +471,82 @@ pub(crate) fn transmittance<const ABSORB: bool>(
     let tau = (acc.tau + acc.open * t_end) * ray.dir.length();
     Ok(acc.transmittance * optics::beer(tau.max(Vec3::ZERO), 1.0))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bvh::{Bvh4, Bvh4Node};
+    use crate::trace::{Material, Sphere, Triangle};
+    use core::hint::black_box;
+
+    /// The block layout check of `prepare`, on its own for the `whitted_no_panic` proof.
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+    #[inline(never)]
+    fn validate_blocks(b4: &SceneBvh4<'_>, triangles: &[Triangle]) -> Result<(), BvhError> {
+        b4.validate_blocks(triangles)
+    }
+
+    /// The 4-wide queries and the block layout check on opaque input (the `whitted_no_panic`
+    /// build proves the check; the queries, like the whole trace, are not proven): one leaf
+    /// block holding a triangle at z = -2 and a sphere reaching z = -1.5.
+    #[test]
+    fn four_wide_queries_on_one_mixed_block() {
+        let tri = Triangle {
+            a: Vec3::new(-1.0, -1.0, -2.0),
+            b: Vec3::new(1.0, -1.0, -2.0),
+            c: Vec3::new(0.0, 1.0, -2.0),
+        };
+        let sphere = Sphere {
+            center: Vec3::new(0.0, 0.0, -3.0),
+            radius: 1.5,
+        };
+        let mut root = Bvh4Node::EMPTY;
+        root.set_child(0, [-1.5, -1.5, -4.5], [1.5, 1.5, -1.5], 0, 4);
+        let nodes = [root];
+        let slots = [1, 0, EMPTY_SLOT, EMPTY_SLOT];
+        let mut block = Triangle4::EMPTY;
+        block.set_lane(1, 0, [tri.a, tri.b, tri.c]);
+        let blocks = [block];
+        let b4 = SceneBvh4 {
+            bvh: Bvh4::new(&nodes, &slots),
+            triangle_blocks: &blocks,
+        };
+        let (tris, spheres, mats) = ([tri], [sphere], [Material::diffuse(Vec3::ONE)]);
+        let scene = Scene {
+            bvh4: Some(b4),
+            triangles: &tris,
+            triangle_materials: &[0],
+            spheres: &spheres,
+            sphere_materials: &[0],
+            materials: &mats,
+            ..Scene::default()
+        };
+        assert!(black_box(scene).prepare().is_ok());
+        assert_eq!(validate_blocks(black_box(&b4), black_box(&tris)), Ok(()));
+        assert_eq!(
+            validate_blocks(black_box(&b4), black_box(&[])),
+            Err(BvhError::PrimitiveOutOfRange)
+        );
+        let opts = TraceOptions::default();
+        let mut stack = Bvh4Stack::new();
+        let ray = Ray::new(Vec3::ZERO, -Vec3::Z);
+        let (s, b4, ray) = (black_box(&scene), black_box(&b4), black_box(&ray));
+        // The sphere's front at t = 1.5 is nearer than the triangle at t = 2.
+        let hit = closest4(s, b4, &opts, ray, &mut stack);
+        assert_eq!(hit.map(|h| h.map(|(id, h)| (id, h.t))), Ok(Some((1, 1.5))));
+        let short = Ray::segment(Vec3::ZERO, -Vec3::Z, 0.0, 1.0);
+        assert_eq!(
+            occluded4(s, b4, &opts, black_box(&short), &mut stack),
+            Ok(false)
+        );
+        assert_eq!(occluded4(s, b4, &opts, ray, &mut stack), Ok(true));
+        // Without the sphere, the block query finds the triangle.
+        let tris_only = Scene {
+            spheres: &[],
+            sphere_materials: &[],
+            ..*s
+        };
+        let hit = closest4(black_box(&tris_only), b4, &opts, ray, &mut stack);
+        assert_eq!(hit.map(|h| h.map(|(id, h)| (id, h.t))), Ok(Some((0, 2.0))));
+    }
+}

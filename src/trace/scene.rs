@@ -171,7 +171,7 @@ pub struct SceneBvh4<'a> {
 
 impl SceneBvh4<'_> {
     /// The block layout check of [`Scene::prepare`] (after [`Bvh4::validate`]).
-    fn validate_blocks(&self, triangles: &[Triangle]) -> Result<(), BvhError> {
+    pub(crate) fn validate_blocks(&self, triangles: &[Triangle]) -> Result<(), BvhError> {
         let slots = self.bvh.primitive_indices;
         if slots.len() % BVH4_WIDTH != 0
             || slots.len() / BVH4_WIDTH != self.triangle_blocks.len()
