@@ -4,7 +4,8 @@
 //! build (and any other target a user cares about): all must produce the same digest, which
 //! proves that no FMA contraction and no instruction-set-dependent math leaks into results.
 //! When a deliberate change alters results, print the new digest with
-//! `WHITTED_PRINT_DIGEST=1 cargo test --test determinism -- --nocapture` and update `GOLDEN`.
+//! `WHITTED_PRINT_DIGEST=1 cargo test --test determinism -- --nocapture` and update `GOLDEN`
+//! (`GOLDEN_WIDE` for the 4-wide BVH and the 4-lane triangle test).
 
 mod common;
 
@@ -125,5 +126,84 @@ fn golden_digest_is_stable() {
     assert_eq!(
         got, GOLDEN,
         "digest {got:#018x} differs from GOLDEN {GOLDEN:#018x}"
+    );
+}
+
+/// The digest of [`wide_digest`]: the 4-wide BVH and the 4-lane triangle test.
+const GOLDEN_WIDE: u64 = 0x150b_789c_2b50_53c4;
+
+/// `Triangle4::closest` / `any` on random blocks (extreme values included) and the 4-wide
+/// BVH's block queries over a random soup: the SIMD paths (SSE2, AVX encodings, NEON, scalar)
+/// must give the same bits everywhere, like the scalar kernel above.
+fn wide_digest() -> (u64, u64) {
+    let mut d = Digest(FnvHasher::default(), 0);
+    let mut r = common::rng(0x5eed_0004);
+    for i in 0..20_000 {
+        let pick = |r: &mut common::Rng| {
+            if i % 8 == 0 {
+                common::extreme(r)
+            } else {
+                common::unit(r)
+            }
+        };
+        let tris: Vec<(u32, [Vec3; 3])> = (0..1 + i % 4)
+            .map(|k| (k as u32, [pick(&mut r), pick(&mut r), pick(&mut r)]))
+            .collect();
+        // Aimed near the first triangle's centroid, so that most rays hit something.
+        let [a, b, c] = tris[0].1;
+        let o = pick(&mut r) * 4.0;
+        let ray = Ray::new(o, (a + b + c) / 3.0 + common::unit(&mut r) * 0.1 - o);
+        let block = Triangle4::new(&tris);
+        let pre = WatertightRay::new(&ray);
+        match block.closest(&pre, &ray) {
+            None => d.0.write_u8(0),
+            Some((lane, h)) => {
+                d.0.write_u8(1 + lane as u8);
+                d.hit(Some(h));
+            }
+        }
+        d.0.write_u8(block.any(&pre, &ray) as u8);
+    }
+    let soup: Vec<[Vec3; 3]> = (0..3000)
+        .map(|_| {
+            let c = common::unit(&mut r) * 3.0;
+            [
+                c + common::unit(&mut r) * 0.2,
+                c + common::unit(&mut r) * 0.2,
+                c + common::unit(&mut r) * 0.2,
+            ]
+        })
+        .collect();
+    let owned = whitted::bvh::build_bvh4(&soup, &[], whitted::bvh::BuildQuality::Medium);
+    let blocks = owned.triangle_blocks(&soup);
+    let bvh = owned.as_bvh4();
+    let mut stack = whitted::bvh::Bvh4Stack::new();
+    for _ in 0..20_000 {
+        let o = common::unit(&mut r) * 5.0;
+        let ray = Ray::new(o, common::unit(&mut r) * 2.0 - o);
+        match bvh.closest_triangle_with(&mut stack, &ray, &blocks) {
+            Ok(Some((id, h))) => {
+                d.0.write_u32(id);
+                d.hit(Some(h));
+            }
+            Ok(None) => d.0.write_u8(0),
+            Err(_) => d.0.write_u8(2),
+        }
+        let seg = Ray::segment(ray.origin, ray.dir, 0.0, 2.0);
+        d.0.write_u8((bvh.occluded_triangles_with(&mut stack, &seg, &blocks) == Ok(true)) as u8);
+    }
+    (d.0.finish(), d.1)
+}
+
+#[test]
+fn golden_wide_digest_is_stable() {
+    let (got, words) = wide_digest();
+    if std::env::var_os("WHITTED_PRINT_DIGEST").is_some() {
+        println!("wide digest = {got:#018x} over {words} words");
+    }
+    assert!(words > 200_000, "the input set shrank: {words} words");
+    assert_eq!(
+        got, GOLDEN_WIDE,
+        "wide digest {got:#018x} differs from GOLDEN_WIDE {GOLDEN_WIDE:#018x}"
     );
 }

@@ -131,3 +131,50 @@ fn the_counter_counts() {
     assert_eq!(allocations() - before, 1);
     drop(v);
 }
+
+#[test]
+fn the_4wide_bvh_never_allocates() {
+    // The renderer on the 4-wide BVH (its traversal stack is made lazily, on the stack), and
+    // the block queries themselves.
+    let mut demo = whitted::scenes::whitted_1980(40, 30);
+    demo.scene.wide_bvh = true;
+    demo.scene.build();
+    assert!(demo.scene.scene().bvh4.is_some());
+    let tris: Vec<[Vec3; 3]> = (0..64)
+        .map(|i| {
+            let z = -1.0 - i as f32 * 0.1;
+            [
+                Vec3::new(-1.0, -1.0, z),
+                Vec3::new(1.0, -1.0, z),
+                Vec3::new(0.0, 1.0, z),
+            ]
+        })
+        .collect();
+    let owned = whitted::bvh::build_bvh4(&tris, &[], whitted::bvh::BuildQuality::Medium);
+    let blocks = owned.triangle_blocks(&tris);
+    let mut rgb = vec![0.0f32; 3 * 40 * 30];
+    let mut stats = whitted::trace::TraceStats::default();
+    let before = allocations();
+    let ps = demo.scene.scene().prepare().unwrap();
+    whitted::trace::render_rows(
+        &ps,
+        &demo.camera,
+        &demo.options,
+        40,
+        30,
+        0,
+        30,
+        &mut rgb,
+        &mut stats,
+    )
+    .unwrap();
+    let bvh = owned.as_bvh4();
+    let ray = whitted::Ray::new(Vec3::ZERO, -Vec3::Z);
+    let hit = bvh.closest_triangle(&ray, &blocks).unwrap();
+    let blocked = bvh.occluded_triangles(&ray, &blocks).unwrap();
+    let validated = bvh.validate(tris.len());
+    let after = allocations();
+    assert_eq!(hit.map(|(id, h)| (id, h.t)), Some((0, 1.0)));
+    assert!(blocked && validated.is_ok() && stats.transmission_rays > 0);
+    assert_eq!(after - before, 0, "allocated {} times", after - before);
+}
