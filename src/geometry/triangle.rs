@@ -76,6 +76,51 @@ fn triangle_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
     ))
 }
 
+/// Exactly `triangle_normal(a, b, c).is_some()`, without the square root and divisions:
+/// the rescaled edges' cross product is finite and non-zero (then `normalize_scaled`
+/// succeeds: its largest component rescaled to `[1, 2)` gives a length of at least 1), or
+/// else the f64 cross product is non-zero (then its normalised f32 form has a component of at
+/// least `1/sqrt(3)`, which neither cancels nor underflows).
+#[inline]
+pub(crate) fn triangle_has_normal(a: Vec3, b: Vec3, c: Vec3) -> bool {
+    let e1 = b - a;
+    let e2 = c - a;
+    let e1s = e1 * pow2_inv_scale(max_abs(e1));
+    let e2s = e2 * pow2_inv_scale(max_abs(e2));
+    let n = e1s.cross(e2s);
+    if n.is_finite() && n != Vec3::ZERO {
+        return true;
+    }
+    let d = |p: Vec3, q: Vec3| {
+        (
+            p.x as f64 - q.x as f64,
+            p.y as f64 - q.y as f64,
+            p.z as f64 - q.z as f64,
+        )
+    };
+    let (ux, uy, uz) = d(b, a);
+    let (vx, vy, vz) = d(c, a);
+    let (nx, ny, nz) = (uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx);
+    let len2 = nx * nx + ny * ny + nz * nz;
+    len2 > 0.0 && len2.is_finite()
+}
+
+/// Exactly `triangle_hit(ray, t, (u, v, w), [a, b, c]).is_some()`, for occlusion queries
+/// (no normal: no square root).
+#[inline]
+pub(crate) fn triangle_hit_exists(
+    ray: &Ray,
+    t: f32,
+    (u, v, w): (f32, f32, f32),
+    [a, b, c]: [Vec3; 3],
+) -> bool {
+    in_interval(ray, t)
+        && (a * w + b * u + c * v).is_finite()
+        && u.is_finite()
+        && v.is_finite()
+        && triangle_has_normal(a, b, c)
+}
+
 /// Finish a triangle hit: interval test, barycentric point `w a + u b + v c`, normal.
 #[inline]
 pub(crate) fn triangle_hit(
@@ -397,6 +442,65 @@ pub fn ray_triangle_fast(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `triangle_has_normal` / `triangle_hit_exists` (occlusion: no square root) decide
+    /// exactly as `triangle_normal` / `triangle_hit`, on degenerate, collinear, huge, tiny,
+    /// subnormal, overflowing and non-finite triangles.
+    #[test]
+    fn hit_exists_matches_triangle_hit() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            2.0,
+            0.5,
+            3.0,
+            1e-30,
+            -1e-30,
+            1e30,
+            -3e38,
+            3e38,
+            f32::MAX,
+            f32::from_bits(1),
+            -f32::from_bits(3),
+            f32::MIN_POSITIVE,
+            f32::INFINITY,
+            f32::NAN,
+        ];
+        let mut state = 0x1234_5678_9abc_def1u64;
+        let mut pick = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            values[(state % values.len() as u64) as usize]
+        };
+        let (mut none, mut some) = (0, 0);
+        for i in 0..300_000 {
+            let mut v = || Vec3::new(pick(), pick(), pick());
+            let (a, b) = (v(), v());
+            // Every fourth triangle collinear or repeated (degenerate in f32 or f64).
+            let c = match i % 4 {
+                0 => a + (b - a) * 2.0,
+                1 => b,
+                _ => v(),
+            };
+            let has = triangle_has_normal(a, b, c);
+            assert_eq!(has, triangle_normal(a, b, c).is_some(), "{a} {b} {c}");
+            if has {
+                some += 1;
+            } else {
+                none += 1;
+            }
+            let ray = Ray::segment(Vec3::ZERO, Vec3::Z, pick(), pick());
+            let (t, u, w) = (pick(), pick(), pick());
+            assert_eq!(
+                triangle_hit_exists(&ray, t, (u, 0.25, w), [a, b, c]),
+                triangle_hit(&ray, t, (u, 0.25, w), [a, b, c]).is_some()
+            );
+        }
+        assert!(none > 50_000 && some > 50_000, "{none} {some}");
+    }
 
     #[test]
     fn both_tests_agree_on_a_simple_hit() {

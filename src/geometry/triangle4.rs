@@ -1,6 +1,6 @@
 //! Four triangles in structure-of-arrays lanes, tested against one ray at once.
 
-use super::triangle::{ray_triangle_pre, triangle_hit, Perm, WatertightRay};
+use super::triangle::{ray_triangle_pre, triangle_hit, triangle_hit_exists, Perm, WatertightRay};
 use crate::{Hit, Ray};
 use glam::{BVec4A, Vec3, Vec4};
 
@@ -185,7 +185,33 @@ impl Triangle4 {
         if lanes.fast | lanes.fallback == 0 {
             return false;
         }
-        (0..4).any(|lane| self.finish(&lanes, lane, pre, ray).is_some())
+        (0..4).any(|lane| self.finish_exists(&lanes, lane, pre, ray))
+    }
+
+    /// Exactly `self.finish(lanes, lane, pre, ray).is_some()`, without the normal of a fast
+    /// lane ([`triangle_hit_exists`]: no square root).
+    #[inline(always)]
+    fn finish_exists(&self, lanes: &Lanes, lane: usize, pre: &WatertightRay, ray: &Ray) -> bool {
+        let bit = 1u32 << (lane & 3);
+        if (lanes.fast | lanes.fallback) & bit == 0 {
+            return false;
+        }
+        let Some((_, tri)) = self.lane(lane) else {
+            return false;
+        };
+        if lanes.fallback & bit != 0 {
+            let [a, b, c] = tri;
+            return ray_triangle_pre(pre, ray, a, b, c).is_some();
+        }
+        let (Some(&t), Some(&u), Some(&v), Some(&w)) = (
+            lanes.t.get(lane),
+            lanes.u.get(lane),
+            lanes.v.get(lane),
+            lanes.w.get(lane),
+        ) else {
+            return false;
+        };
+        triangle_hit_exists(ray, t, (u, v, w), tri)
     }
 
     /// The scalar ending of lane `lane` against `ray` (whose `t_max` may have shrunk since
