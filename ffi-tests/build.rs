@@ -15,10 +15,12 @@ fn main() {
         .extra_warnings(true)
         .warnings_into_errors(true)
         .compile("wt_ffi_calls");
-    // The trace: its failure contract from C, and Whitted's scene exactly as examples/c builds it.
+    // The trace: its failure contract from C, a triangle scene through the 4-wide BVH, and
+    // Whitted's scene exactly as examples/c builds it.
     let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/c");
     for f in [
         "c/wt_trace_calls.c",
+        "c/wt_wide_calls.c",
         "../examples/c/whitted_scene.c",
         "../examples/c/whitted_scene.h",
     ] {
@@ -26,6 +28,7 @@ fn main() {
     }
     cc::Build::new()
         .file("c/wt_trace_calls.c")
+        .file("c/wt_wide_calls.c")
         .file("../examples/c/whitted_scene.c")
         .include(include)
         .include(example)

@@ -48,8 +48,10 @@
 #define WT_NO_MEDIUM UINT32_MAX
 
 /**
- * An owned BVH built by `wt_bvh_build`; read it with `wt_bvh_view`, free it with
- * `wt_bvh_free`. Opaque to C.
+ * An owned BVH built by `wt_bvh_build`: the binary BVH (read its arrays with `wt_bvh_view`
+ * for `WtScene::bvh_nodes` / `bvh_primitive_indices`) and the 4-wide BVH converted from it
+ * with its triangle blocks (pass the handle itself as `WtScene::wide_bvh`). Free it with
+ * `wt_bvh_free`. Opaque to C. Without the `obvhs` feature no handle can be made.
  *
  * ```
  * use whitted::capi::{wt_bvh_build, wt_bvh_free, WtBvh, WT_BUILD_QUALITY_FAST, WT_STATUS_OK};
@@ -539,6 +541,14 @@ typedef struct WtScene {
      * Number of leaf slots.
      */
     size_t bvh_primitive_index_count;
+    /**
+     * An optional handle from `wt_bvh_build` over this scene's triangles and spheres whose
+     * 4-wide BVH the trace walks instead of the binary one (triangles tested four at a time,
+     * the same nearest hits). NULL: the binary BVH above, as before. It is borrowed like the
+     * arrays (keep it alive while the prepared scene is used); `wt_scene_prepare` checks it
+     * against the triangles (a `WT_STATUS_BVH_*` code for a handle built over other ones).
+     */
+    const struct WtBvh *wide_bvh;
     /**
      * Triangles.
      */
@@ -1129,8 +1139,11 @@ WtStatus wt_bvh_validate(const struct WtBvhNode *nodes,
  * primitive ids `0 .. triangle_count` for the triangles then `triangle_count ..` for the
  * spheres (as `WtScene` expects); primitives the intersectors can never hit (non-finite,
  * `radius <= 0`) are left out. The same call as the Rust `build_scene_bvh`, so the same
- * nodes. On `WT_STATUS_OK`, `*out` holds a new handle (free it with `wt_bvh_free`);
- * otherwise `*out` is untouched. `WT_STATUS_INVALID_PARAMETER` for an unknown `quality`.
+ * nodes. The handle also holds the 4-wide BVH converted from that one and its triangle
+ * blocks (as the Rust `OwnedScene::build` with `wide_bvh`: the same 4-wide nodes), built
+ * for every scene and traced when the handle is passed as `WtScene::wide_bvh`. On
+ * `WT_STATUS_OK`, `*out` holds a new handle (free it with `wt_bvh_free`); otherwise
+ * `*out` is untouched. `WT_STATUS_INVALID_PARAMETER` for an unknown `quality`.
  *
  * # Safety
  * `triangles` / `spheres` must be NULL or point to `triangle_count` / `sphere_count`
@@ -1146,6 +1159,24 @@ WtStatus wt_bvh_validate(const struct WtBvhNode *nodes,
  * assert_eq!(unsafe { wt_bvh_view(bvh, &mut nodes, &mut n, &mut ids, &mut m) }, WT_STATUS_OK);
  * assert_eq!((n, m), (1, 1)); // one sphere: a root leaf
  * assert_eq!(unsafe { wt_bvh_validate(nodes, n, ids, m, 1) }, WT_STATUS_OK);
+ * // Trace its 4-wide BVH: the sphere straight ahead is hit (its material is black).
+ * let (materials, sphere_materials) = ([wt_material_diffuse(WtVec3::default())], [0u32]);
+ * let mut s = wt_scene_empty();
+ * (s.bvh_nodes, s.bvh_node_count, s.bvh_primitive_indices, s.bvh_primitive_index_count) =
+ *     (nodes, n, ids, m);
+ * (s.spheres, s.sphere_materials, s.sphere_count) = (spheres.as_ptr(), sphere_materials.as_ptr(), 1);
+ * (s.materials, s.material_count, s.wide_bvh) = (materials.as_ptr(), 1, bvh);
+ * s.background = wt_background_constant(WtVec3 { x: 1.0, y: 1.0, z: 1.0 });
+ * let mut p = WtPreparedScene::default();
+ * assert_eq!(unsafe { wt_scene_prepare(&s, &mut p) }, WT_STATUS_OK);
+ * let mut o = WtTraceOptions::default();
+ * unsafe { wt_trace_options_default(&mut o) };
+ * let ahead = |z| WtRay { origin: WtVec3::default(), dir: WtVec3 { x: 0.0, y: z, z: -1.0 }, t_min: 0.0, t_max: f32::INFINITY };
+ * let mut c = WtVec3 { x: 9.0, y: 9.0, z: 9.0 };
+ * assert_eq!(unsafe { wt_trace(&p, &ahead(0.0), &o, &mut c, std::ptr::null_mut()) }, WT_STATUS_OK);
+ * assert_eq!(c, WtVec3::default());
+ * assert_eq!(unsafe { wt_trace(&p, &ahead(1.0), &o, &mut c, std::ptr::null_mut()) }, WT_STATUS_OK);
+ * assert_eq!(c, WtVec3 { x: 1.0, y: 1.0, z: 1.0 }); // above it: the background
  * unsafe { wt_bvh_free(bvh) };
  * ```
  */
@@ -1532,8 +1563,10 @@ struct WtScene wt_scene_empty(void);
 /**
  * Validates `*scene` once (counts, pointers, BVH, material indices, enum fields and
  * parameters), derives its features and fills `*out`, which `wt_trace` and `wt_render_rows`
- * then take. Costs one pass over the BVH and the material indices. The scene's arrays are
- * borrowed, not copied: they must stay alive and unchanged while `*out` is used.
+ * then take. Costs one pass over the BVH and the material indices (and, with
+ * `WtScene::wide_bvh`, one over the 4-wide BVH and its triangle blocks, checked against the
+ * triangles). The scene's arrays are borrowed, not copied: they must stay alive and unchanged
+ * while `*out` is used.
  *
  * Errors (`*out` untouched): `WT_STATUS_NULL_POINTER` (NULL `scene`/`out`, or an array NULL
  * with a count > 0), `WT_STATUS_MISALIGNED`, `WT_STATUS_BAD_COUNTS`, a `WT_STATUS_BVH_*`
@@ -1541,7 +1574,8 @@ struct WtScene wt_scene_empty(void);
  * `WT_STATUS_INVALID_PARAMETER` (NaN/inf or out-of-range values, unknown enum values).
  *
  * # Safety
- * `scene` must be NULL or readable, each of its arrays NULL or readable for its count;
+ * `scene` must be NULL or readable, each of its arrays NULL or readable for its count, its
+ * `wide_bvh` NULL or a live handle from `wt_bvh_build`;
  * `out` must be NULL or writable.
  *
  * ```

@@ -3,7 +3,7 @@
 //!
 //! A `WtBvhNode` array and a `uint32_t` primitive-index array are read in place (no copy),
 //! exactly as the Rust kernel reads obvhs's `Bvh2::nodes` and `Bvh2::primitive_indices`.
-use super::status::{bvh_status, slice, status, WtStatus};
+use super::status::{bvh_status, check_optional, slice, status, WtStatus};
 use crate::bvh::{Bvh, BvhNode};
 
 /// One node of a binary BVH in obvhs's `Bvh2Node` layout: 48 bytes, 16-byte aligned.
@@ -142,6 +142,63 @@ pub unsafe extern "C" fn wt_bvh_validate(
     status(bvh.and_then(|b| b.validate(primitive_count).map_err(bvh_status)))
 }
 
+/// An owned BVH built by `wt_bvh_build`: the binary BVH (read its arrays with `wt_bvh_view`
+/// for `WtScene::bvh_nodes` / `bvh_primitive_indices`) and the 4-wide BVH converted from it
+/// with its triangle blocks (pass the handle itself as `WtScene::wide_bvh`). Free it with
+/// `wt_bvh_free`. Opaque to C. Without the `obvhs` feature no handle can be made.
+///
+/// ```
+/// use whitted::capi::{wt_bvh_build, wt_bvh_free, WtBvh, WT_BUILD_QUALITY_FAST, WT_STATUS_OK};
+/// let mut bvh: *mut WtBvh = std::ptr::null_mut();
+/// let s = unsafe { wt_bvh_build(std::ptr::null(), 0, std::ptr::null(), 0, WT_BUILD_QUALITY_FAST, &mut bvh) };
+/// assert_eq!(s, WT_STATUS_OK);
+/// unsafe { wt_bvh_free(bvh) };
+/// ```
+pub struct WtBvh {
+    /// The binary BVH.
+    #[cfg(feature = "obvhs")]
+    owned: crate::bvh::OwnedBvh,
+    /// The 4-wide BVH converted from `owned` (`OwnedBvh4::from_bvh`, as `OwnedScene::build`
+    /// with `wide_bvh`) and its triangle blocks; `None` only if the conversion failed, which
+    /// `build_scene_bvh`'s trees never make it do.
+    #[cfg(feature = "obvhs")]
+    wide: Option<(crate::bvh::OwnedBvh4, std::vec::Vec<crate::Triangle4>)>,
+    /// Without `obvhs`: no value exists.
+    #[cfg(not(feature = "obvhs"))]
+    _never: core::convert::Infallible,
+}
+
+/// The kernel's 4-wide view of the handle `wide` (`WtScene::wide_bvh`): `None` for NULL (the
+/// binary BVH is traced), `WT_STATUS_MISALIGNED` for a misaligned pointer,
+/// `WT_STATUS_INVALID_PARAMETER` for a handle without a 4-wide BVH.
+///
+/// # Safety
+/// `wide` must be NULL or a live handle from `wt_bvh_build`, not freed during `'a`.
+#[inline]
+pub(crate) unsafe fn borrow_bvh4<'a>(
+    wide: *const WtBvh,
+) -> Result<Option<crate::trace::SceneBvh4<'a>>, WtStatus> {
+    if !check_optional(wide)? {
+        return Ok(None);
+    }
+    #[cfg(feature = "obvhs")]
+    {
+        // SAFETY: non-NULL and aligned; a live handle per the contract.
+        let handle: &'a WtBvh = unsafe { &*wide };
+        match &handle.wide {
+            Some((b4, blocks)) => Ok(Some(crate::trace::SceneBvh4 {
+                bvh: b4.as_bvh4(),
+                triangle_blocks: blocks,
+            })),
+            None => Err(super::status::WT_STATUS_INVALID_PARAMETER),
+        }
+    }
+    #[cfg(not(feature = "obvhs"))]
+    {
+        Err(super::status::WT_STATUS_INVALID_PARAMETER)
+    }
+}
+
 #[cfg(feature = "obvhs")]
 pub use build::*;
 
@@ -152,8 +209,8 @@ mod build {
         WT_STATUS_OK,
     };
     use super::super::trace_types::{WtSphere, WtTriangle};
-    use super::WtBvhNode;
-    use crate::bvh::{BuildQuality, OwnedBvh};
+    use super::{WtBvh, WtBvhNode};
+    use crate::bvh::{BuildQuality, OwnedBvh4};
     use crate::trace::{build_scene_bvh, Sphere, Triangle};
 
     /// How much build time `wt_bvh_build` spends for traversal speed: one of the
@@ -172,26 +229,15 @@ mod build {
     /// obvhs `slow_build`.
     pub const WT_BUILD_QUALITY_SLOW: WtBuildQuality = 3;
 
-    /// An owned BVH built by `wt_bvh_build`; read it with `wt_bvh_view`, free it with
-    /// `wt_bvh_free`. Opaque to C.
-    ///
-    /// ```
-    /// use whitted::capi::{wt_bvh_build, wt_bvh_free, WtBvh, WT_BUILD_QUALITY_FAST, WT_STATUS_OK};
-    /// let mut bvh: *mut WtBvh = std::ptr::null_mut();
-    /// let s = unsafe { wt_bvh_build(std::ptr::null(), 0, std::ptr::null(), 0, WT_BUILD_QUALITY_FAST, &mut bvh) };
-    /// assert_eq!(s, WT_STATUS_OK);
-    /// unsafe { wt_bvh_free(bvh) };
-    /// ```
-    pub struct WtBvh {
-        owned: OwnedBvh,
-    }
-
     /// Host side: builds a BVH over `triangles` and `spheres` with obvhs's PLOC builder,
     /// primitive ids `0 .. triangle_count` for the triangles then `triangle_count ..` for the
     /// spheres (as `WtScene` expects); primitives the intersectors can never hit (non-finite,
     /// `radius <= 0`) are left out. The same call as the Rust `build_scene_bvh`, so the same
-    /// nodes. On `WT_STATUS_OK`, `*out` holds a new handle (free it with `wt_bvh_free`);
-    /// otherwise `*out` is untouched. `WT_STATUS_INVALID_PARAMETER` for an unknown `quality`.
+    /// nodes. The handle also holds the 4-wide BVH converted from that one and its triangle
+    /// blocks (as the Rust `OwnedScene::build` with `wide_bvh`: the same 4-wide nodes), built
+    /// for every scene and traced when the handle is passed as `WtScene::wide_bvh`. On
+    /// `WT_STATUS_OK`, `*out` holds a new handle (free it with `wt_bvh_free`); otherwise
+    /// `*out` is untouched. `WT_STATUS_INVALID_PARAMETER` for an unknown `quality`.
     ///
     /// # Safety
     /// `triangles` / `spheres` must be NULL or point to `triangle_count` / `sphere_count`
@@ -207,6 +253,24 @@ mod build {
     /// assert_eq!(unsafe { wt_bvh_view(bvh, &mut nodes, &mut n, &mut ids, &mut m) }, WT_STATUS_OK);
     /// assert_eq!((n, m), (1, 1)); // one sphere: a root leaf
     /// assert_eq!(unsafe { wt_bvh_validate(nodes, n, ids, m, 1) }, WT_STATUS_OK);
+    /// // Trace its 4-wide BVH: the sphere straight ahead is hit (its material is black).
+    /// let (materials, sphere_materials) = ([wt_material_diffuse(WtVec3::default())], [0u32]);
+    /// let mut s = wt_scene_empty();
+    /// (s.bvh_nodes, s.bvh_node_count, s.bvh_primitive_indices, s.bvh_primitive_index_count) =
+    ///     (nodes, n, ids, m);
+    /// (s.spheres, s.sphere_materials, s.sphere_count) = (spheres.as_ptr(), sphere_materials.as_ptr(), 1);
+    /// (s.materials, s.material_count, s.wide_bvh) = (materials.as_ptr(), 1, bvh);
+    /// s.background = wt_background_constant(WtVec3 { x: 1.0, y: 1.0, z: 1.0 });
+    /// let mut p = WtPreparedScene::default();
+    /// assert_eq!(unsafe { wt_scene_prepare(&s, &mut p) }, WT_STATUS_OK);
+    /// let mut o = WtTraceOptions::default();
+    /// unsafe { wt_trace_options_default(&mut o) };
+    /// let ahead = |z| WtRay { origin: WtVec3::default(), dir: WtVec3 { x: 0.0, y: z, z: -1.0 }, t_min: 0.0, t_max: f32::INFINITY };
+    /// let mut c = WtVec3 { x: 9.0, y: 9.0, z: 9.0 };
+    /// assert_eq!(unsafe { wt_trace(&p, &ahead(0.0), &o, &mut c, std::ptr::null_mut()) }, WT_STATUS_OK);
+    /// assert_eq!(c, WtVec3::default());
+    /// assert_eq!(unsafe { wt_trace(&p, &ahead(1.0), &o, &mut c, std::ptr::null_mut()) }, WT_STATUS_OK);
+    /// assert_eq!(c, WtVec3 { x: 1.0, y: 1.0, z: 1.0 }); // above it: the background
     /// unsafe { wt_bvh_free(bvh) };
     /// ```
     #[no_mangle]
@@ -246,10 +310,18 @@ mod build {
             )
         };
         // A panic must not unwind into C (it would abort the host): report it instead.
-        let built = std::panic::catch_unwind(|| build_scene_bvh(tris, sph, quality));
+        let built = std::panic::catch_unwind(|| {
+            let owned = build_scene_bvh(tris, sph, quality);
+            let wide = OwnedBvh4::from_bvh(&owned.as_bvh()).ok().map(|b4| {
+                let corners: std::vec::Vec<_> = tris.iter().map(|t| [t.a, t.b, t.c]).collect();
+                let blocks = b4.triangle_blocks(&corners);
+                (b4, blocks)
+            });
+            WtBvh { owned, wide }
+        });
         match built {
-            Ok(owned) => {
-                let handle = std::boxed::Box::into_raw(std::boxed::Box::new(WtBvh { owned }));
+            Ok(bvh) => {
+                let handle = std::boxed::Box::into_raw(std::boxed::Box::new(bvh));
                 // SAFETY: `out` checked non-NULL and aligned; writable per the contract.
                 unsafe { out.write(handle) };
                 WT_STATUS_OK

@@ -5,7 +5,7 @@
 //! calls the Rust function of the same name and writes the result out. It never allocates,
 //! never panics, and gives the same bits as the Rust call. Outputs are left untouched when a
 //! function returns an error status (except the pixels of `wt_render_rows`).
-use super::bvh::borrow_bvh;
+use super::bvh::{borrow_bvh, borrow_bvh4};
 use super::status::{
     check_optional, check_ptr, read, slice, slice_mut, status, trace_status, WtStatus,
     WT_STATUS_BAD_BUFFER, WT_STATUS_INVALID_PARAMETER, WT_STATUS_NOT_PREPARED,
@@ -41,7 +41,8 @@ unsafe fn view<'a, W, R>(ptr: *const W, len: usize) -> Result<&'a [R], WtStatus>
 /// is viewed as `Material`s; the background kind likewise.
 ///
 /// # Safety
-/// Each array of `s` must be NULL or readable for its count, and unchanged during `'a`.
+/// Each array of `s` must be NULL or readable for its count, and unchanged during `'a`;
+/// `s.wide_bvh` NULL or a live handle from `wt_bvh_build`, not freed during `'a`.
 unsafe fn borrow_scene<'a>(s: &WtScene) -> Result<Scene<'a>, WtStatus> {
     // SAFETY (all blocks below): forwarded from this function's contract; the Wt element types
     // have the layouts of the Rust ones (asserted in trace_types.rs and bvh.rs) and hold only
@@ -62,6 +63,7 @@ unsafe fn borrow_scene<'a>(s: &WtScene) -> Result<Scene<'a>, WtStatus> {
         unsafe { core::slice::from_raw_parts(tagged.as_ptr().cast::<Material>(), tagged.len()) };
     Ok(Scene {
         bvh,
+        bvh4: unsafe { borrow_bvh4(s.wide_bvh) }?,
         triangles: unsafe { view::<_, Triangle>(s.triangles, s.triangle_count) }?,
         triangle_materials: unsafe { slice(s.triangle_materials, s.triangle_count) }?,
         spheres: unsafe { view::<_, Sphere>(s.spheres, s.sphere_count) }?,
@@ -123,6 +125,7 @@ fn scene_magic(s: &WtScene, f: &Features) -> u32 {
         s.bvh_node_count as u64,
         s.bvh_primitive_indices as usize as u64,
         s.bvh_primitive_index_count as u64,
+        s.wide_bvh as usize as u64,
         s.triangles as usize as u64,
         s.triangle_materials as usize as u64,
         s.triangle_count as u64,
@@ -234,8 +237,10 @@ pub extern "C" fn wt_scene_empty() -> WtScene {
 
 /// Validates `*scene` once (counts, pointers, BVH, material indices, enum fields and
 /// parameters), derives its features and fills `*out`, which `wt_trace` and `wt_render_rows`
-/// then take. Costs one pass over the BVH and the material indices. The scene's arrays are
-/// borrowed, not copied: they must stay alive and unchanged while `*out` is used.
+/// then take. Costs one pass over the BVH and the material indices (and, with
+/// `WtScene::wide_bvh`, one over the 4-wide BVH and its triangle blocks, checked against the
+/// triangles). The scene's arrays are borrowed, not copied: they must stay alive and unchanged
+/// while `*out` is used.
 ///
 /// Errors (`*out` untouched): `WT_STATUS_NULL_POINTER` (NULL `scene`/`out`, or an array NULL
 /// with a count > 0), `WT_STATUS_MISALIGNED`, `WT_STATUS_BAD_COUNTS`, a `WT_STATUS_BVH_*`
@@ -243,7 +248,8 @@ pub extern "C" fn wt_scene_empty() -> WtScene {
 /// `WT_STATUS_INVALID_PARAMETER` (NaN/inf or out-of-range values, unknown enum values).
 ///
 /// # Safety
-/// `scene` must be NULL or readable, each of its arrays NULL or readable for its count;
+/// `scene` must be NULL or readable, each of its arrays NULL or readable for its count, its
+/// `wide_bvh` NULL or a live handle from `wt_bvh_build`;
 /// `out` must be NULL or writable.
 ///
 /// ```

@@ -6,7 +6,7 @@
 //! value from C that no constant has is reported as `WT_STATUS_INVALID_PARAMETER` by a checked
 //! conversion, never read as an invalid enum. Geometry, lights and materials are read in place
 //! (no copy): their layouts equal the Rust types', pinned at compile time at the bottom.
-use super::bvh::WtBvhNode;
+use super::bvh::{WtBvh, WtBvhNode};
 use super::status::{WtStatus, WT_STATUS_INVALID_PARAMETER};
 use super::types::WtVec3;
 use crate::trace::{
@@ -472,6 +472,12 @@ pub struct WtScene {
     pub bvh_primitive_indices: *const u32,
     /// Number of leaf slots.
     pub bvh_primitive_index_count: usize,
+    /// An optional handle from `wt_bvh_build` over this scene's triangles and spheres whose
+    /// 4-wide BVH the trace walks instead of the binary one (triangles tested four at a time,
+    /// the same nearest hits). NULL: the binary BVH above, as before. It is borrowed like the
+    /// arrays (keep it alive while the prepared scene is used); `wt_scene_prepare` checks it
+    /// against the triangles (a `WT_STATUS_BVH_*` code for a handle built over other ones).
+    pub wide_bvh: *const WtBvh,
     /// Triangles.
     pub triangles: *const WtTriangle,
     /// Material index per triangle (`triangle_count` entries).
@@ -518,6 +524,7 @@ impl Default for WtScene {
             bvh_node_count: 0,
             bvh_primitive_indices: core::ptr::null(),
             bvh_primitive_index_count: 0,
+            wide_bvh: core::ptr::null(),
             triangles: core::ptr::null(),
             triangle_materials: core::ptr::null(),
             triangle_count: 0,
