@@ -2,6 +2,7 @@ use super::aabb::{inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
 use super::node4::{Bvh4Node, EMPTY_CHILD, EMPTY_SLOT};
 use super::traverse::{far_bound, widen_max, widen_min};
+use crate::geometry::Deferred;
 use crate::{Hit, Ray, Triangle4, WatertightRay};
 use glam::Vec4;
 
@@ -537,7 +538,8 @@ impl<'a> Bvh4<'a> {
     ) -> Result<Option<(u32, Hit)>, BvhError> {
         // The watertight set-up, once per ray, and only for rays that reach a leaf.
         let mut pre: Option<WatertightRay> = None;
-        let mut best: Option<(u32, Hit)> = None;
+        // The nearest candidate so far, its normal and point not yet computed (one per query).
+        let mut best: Option<(&Triangle4, Deferred)> = None;
         let mut probe = *ray;
         let mut error = None;
         self.visit_leaves_with(stack, ray, |first, count, t_max| {
@@ -551,7 +553,55 @@ impl<'a> Bvh4<'a> {
             let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             for block in leaf {
                 probe.t_max = *t_max;
-                if let Some((lane, hit)) = block.closest(pre, &probe) {
+                if let Some(d) = block.closest_deferred(pre, &probe) {
+                    *t_max = d.t;
+                    best = Some((block, d));
+                }
+            }
+            false
+        })?;
+        if let Some(e) = error {
+            return Err(e);
+        }
+        let Some((block, d)) = best else {
+            return Ok(None);
+        };
+        match d.finish(block, ray) {
+            Some(hit) => Ok(Some((
+                block.ids.get(d.lane).copied().unwrap_or(EMPTY_SLOT),
+                hit,
+            ))),
+            // The nearest candidate is one triangle_hit rejects (a degenerate triangle or a
+            // non-finite point), which may have hidden a farther hit: redo the query finishing
+            // every candidate at once, exactly as Triangle4::closest does.
+            None => self.closest_triangle_exact(stack, ray, blocks),
+        }
+    }
+
+    /// [`Bvh4::closest_triangle_with`] finishing every candidate at once
+    /// ([`Triangle4::closest`]): the rare path when the deferred winner is rejected.
+    #[cold]
+    pub(crate) fn closest_triangle_exact(
+        &self,
+        stack: &mut Bvh4Stack,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        let pre = WatertightRay::new(ray);
+        let mut best: Option<(u32, Hit)> = None;
+        let mut probe = *ray;
+        let mut error = None;
+        self.visit_leaves_with(stack, ray, |first, count, t_max| {
+            let leaf = match Self::leaf_blocks(first, count, blocks) {
+                Ok(b) => b,
+                Err(e) => {
+                    error = Some(e);
+                    return true;
+                }
+            };
+            for block in leaf {
+                probe.t_max = *t_max;
+                if let Some((lane, hit)) = block.closest(&pre, &probe) {
                     *t_max = hit.t;
                     best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
                 }
@@ -651,6 +701,67 @@ mod tests {
         assert_eq!(
             bvh.occluded_triangles_with(&mut stack, &ray, &blocks),
             Ok(true)
+        );
+    }
+
+    /// The deferred closest hit equals the exact one (every candidate finished) and brute
+    /// force, also when the nearest candidate is a degenerate triangle that the finishing
+    /// rejects: exactly collinear triangles in front of a valid one, rays aimed at a point of
+    /// the collinear segment (the sheared f32 edge functions then often accept the sliver).
+    #[test]
+    fn deferred_closest_hit_equals_exact_with_degenerate_candidates() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move |n: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % n) as f32
+        };
+        let (mut reruns, mut hits) = (0, 0);
+        for _ in 0..20_000 {
+            // A degenerate (exactly collinear, small integers) triangle and a valid one behind.
+            let a = Vec3::new(next(8) - 4.0, next(8) - 4.0, -4.0 - next(4));
+            let e = Vec3::new(next(5) - 2.0, next(5) - 2.0, next(3) - 1.0);
+            let sliver = [a, a + e, a + e * 2.0];
+            let z = a.z - 3.0;
+            let wall = [
+                Vec3::new(-50.0, -50.0, z),
+                Vec3::new(50.0, -50.0, z),
+                Vec3::new(0.0, 50.0, z),
+            ];
+            let tris = [sliver, wall];
+            let block = Triangle4::new(&[(0, sliver), (1, wall)]);
+            let mut root = Bvh4Node::EMPTY;
+            root.set_child(0, [-60.0, -60.0, -60.0], [60.0, 60.0, 60.0], 0, 4);
+            let nodes = [root];
+            let bvh = Bvh4::new(&nodes, &[0, 1, EMPTY_SLOT, EMPTY_SLOT]);
+            let o = Vec3::new(next(7) - 3.0 + 0.37, next(7) - 3.0 + 0.11, 1.0 + next(3));
+            let ray = Ray::new(o, (a + e) - o);
+            let pre = WatertightRay::new(&ray);
+            if let Some(d) = block.closest_deferred(&pre, &ray) {
+                reruns += d.finish(&block, &ray).is_none() as usize;
+            }
+            let mut stack = Bvh4Stack::new();
+            let got = bvh.closest_triangle_with(&mut stack, &ray, &[block]);
+            let exact = bvh.closest_triangle_exact(&mut stack, &ray, &[block]);
+            assert_eq!(got, exact, "{ray:?}");
+            // Brute force with the scalar test.
+            let mut r = ray;
+            let mut want = None;
+            for (id, &[x, y, w]) in tris.iter().enumerate() {
+                if let Some(h) = crate::ray_triangle(&r, x, y, w) {
+                    r.t_max = h.t;
+                    want = Some((id as u32, h));
+                }
+            }
+            assert_eq!(got, Ok(want), "{ray:?}");
+            hits += want.is_some() as usize;
+        }
+        eprintln!("{reruns} re-runs, {hits} hits");
+        // The re-run path must actually have run, or the test proves nothing about it.
+        assert!(
+            reruns > 100 && hits > 10_000,
+            "{reruns} re-runs, {hits} hits"
         );
     }
 

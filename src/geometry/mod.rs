@@ -22,4 +22,5 @@ pub use sphere::{ray_sphere, ray_sphere_naive, SphereTest};
 pub use triangle::{
     ray_triangle, ray_triangle_fast, ray_triangle_pre, TriangleTest, WatertightRay,
 };
+pub(crate) use triangle4::Deferred;
 pub use triangle4::Triangle4;

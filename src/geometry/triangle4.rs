@@ -214,6 +214,65 @@ impl Triangle4 {
         triangle_hit_exists(ray, t, (u, v, w), tri)
     }
 
+    /// The nearest candidate of `ray` among the used lanes: [`Triangle4::closest`] with the
+    /// scalar ending of the fast lanes (normal and point, [`triangle_hit`]) deferred to
+    /// [`Deferred::finish`], so that a closest-hit query computes one normal instead of one
+    /// per candidate that shrinks `t_max`. Fallback lanes are finished at once
+    /// ([`ray_triangle_pre`]).
+    ///
+    /// The candidate's lane and `t` are the ones `closest` reports unless `closest` would
+    /// reject a nearer candidate after its interval test (a degenerate triangle or a
+    /// non-finite point): `finish` then returns `None`, and the caller redoes its query with
+    /// `closest` (see [`Bvh4::closest_triangle_with`](crate::bvh::Bvh4::closest_triangle_with)).
+    #[inline]
+    pub(crate) fn closest_deferred(&self, pre: &WatertightRay, ray: &Ray) -> Option<Deferred> {
+        if !pre.valid {
+            return None;
+        }
+        let lanes = self.lanes(pre, ray);
+        if lanes.fast | lanes.fallback == 0 {
+            return None;
+        }
+        let mut r = *ray;
+        let mut best = None;
+        for lane in 0..4usize {
+            let bit = 1u32 << lane;
+            if lanes.fallback & bit != 0 {
+                let Some((_, [a, b, c])) = self.lane(lane) else {
+                    continue;
+                };
+                if let Some(h) = ray_triangle_pre(pre, &r, a, b, c) {
+                    r.t_max = h.t;
+                    best = Some(Deferred {
+                        lane,
+                        t: h.t,
+                        uvw: (h.u, h.v, 0.0),
+                        hit: Some(h),
+                    });
+                }
+            } else if lanes.fast & bit != 0 {
+                let (Some(&t), Some(&u), Some(&v), Some(&w)) = (
+                    lanes.t.get(lane),
+                    lanes.u.get(lane),
+                    lanes.v.get(lane),
+                    lanes.w.get(lane),
+                ) else {
+                    continue;
+                };
+                if t > r.t_min && t < r.t_max {
+                    r.t_max = t;
+                    best = Some(Deferred {
+                        lane,
+                        t,
+                        uvw: (u, v, w),
+                        hit: None,
+                    });
+                }
+            }
+        }
+        best
+    }
+
     /// The scalar ending of lane `lane` against `ray` (whose `t_max` may have shrunk since
     /// [`Self::lanes`]): [`ray_triangle_pre`] itself for a fallback lane, the scalar
     /// [`triangle_hit`] (interval, normal, point) for a fast lane, `None` otherwise.
@@ -311,6 +370,30 @@ impl Triangle4 {
     fn lane_masks(&self, pre: &WatertightRay, ray: &Ray) -> (u32, u32) {
         let l = self.lanes(pre, ray);
         (l.fast, l.fallback)
+    }
+}
+
+/// A nearest-hit candidate of [`Triangle4::closest_deferred`]: its lane and `t`, and either
+/// the finished hit (a fallback lane) or the barycentrics to finish it with.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Deferred {
+    pub(crate) lane: usize,
+    pub(crate) t: f32,
+    uvw: (f32, f32, f32),
+    hit: Option<Hit>,
+}
+
+impl Deferred {
+    /// The hit [`Triangle4::closest`] reports for this lane of `block` (the block that made
+    /// the candidate), for a `ray` whose interval contains `t`; `None` if [`triangle_hit`]
+    /// rejects it.
+    #[inline]
+    pub(crate) fn finish(&self, block: &Triangle4, ray: &Ray) -> Option<Hit> {
+        if let Some(h) = self.hit {
+            return Some(h);
+        }
+        let (_, tri) = block.lane(self.lane)?;
+        triangle_hit(ray, self.t, self.uvw, tri)
     }
 }
 
