@@ -52,7 +52,8 @@ pub struct OwnedScene {
     /// [`OwnedScene::build`] also converts the binary BVH into the 4-wide one
     /// ([`OwnedBvh4::from_bvh`]) with its triangle blocks, and [`OwnedScene::scene`] lends it
     /// as [`Scene::bvh4`], so the trace tests triangles four at a time (same nearest hits).
-    /// Off by default: the ready-made scenes trace the binary BVH, as the C ABI does.
+    /// Off by default: the ready-made scenes trace the binary BVH (which the golden digest
+    /// covers); C hosts get the same choice through `WtScene::wide_bvh`.
     pub wide_bvh: bool,
     bvh: Option<OwnedBvh>,
     bvh4: Option<(OwnedBvh4, Vec<Triangle4>)>,
