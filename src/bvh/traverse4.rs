@@ -236,16 +236,22 @@ impl<'a> Bvh4<'a> {
         &self,
         stack: &mut Bvh4Stack,
         ray: &Ray,
-        on_leaf: F,
+        mut on_leaf: F,
     ) -> Result<bool, BvhError> {
-        self.walk::<true, F>(stack, ray, on_leaf)
+        self.walk::<true, _>(stack, ray, |first, count, t_max| {
+            Ok(on_leaf(first, count, t_max))
+        })
     }
 
-    /// The walk behind [`Bvh4::visit_leaves_with`]; `ORDERED == false` (occlusion queries,
-    /// which stop at any blocker or visit all of them) skips sorting the children by entry
+    /// The walk behind [`Bvh4::visit_leaves_with`], whose `on_leaf` may fail: its error ends
+    /// the walk and is returned (a leaf whose range is malformed, say). `ORDERED == false`
+    /// (occlusion queries, which stop at any blocker) skips sorting the children by entry
     /// distance and visits them in child order.
     #[inline(always)]
-    fn walk<const ORDERED: bool, F: FnMut(u32, u32, &mut f32) -> bool>(
+    pub(crate) fn walk<
+        const ORDERED: bool,
+        F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
+    >(
         &self,
         stack: &mut Bvh4Stack,
         ray: &Ray,
@@ -266,7 +272,7 @@ impl<'a> Bvh4<'a> {
         let (mut child, mut count) = (0u32, 0u32);
         loop {
             if count != 0 {
-                if on_leaf(child, count, &mut t_max) {
+                if on_leaf(child, count, &mut t_max)? {
                     return Ok(true);
                 }
                 t_far = far_bound(t_max);
@@ -414,16 +420,8 @@ impl<'a> Bvh4<'a> {
         let mut best: Option<(u32, Hit)> = None;
         let mut probe = *ray;
         let t_min = ray.t_min;
-        let mut error = None;
-        self.visit_leaves(ray, |first, count, t_max| {
-            let slots = match self.leaf_slots(first, count) {
-                Ok(s) => s,
-                Err(e) => {
-                    error = Some(e);
-                    return true;
-                }
-            };
-            for &prim in slots {
+        self.walk::<true, _>(&mut Bvh4Stack::new(), ray, |first, count, t_max| {
+            for &prim in self.leaf_slots(first, count)? {
                 if prim == EMPTY_SLOT {
                     continue;
                 }
@@ -435,12 +433,9 @@ impl<'a> Bvh4<'a> {
                     }
                 }
             }
-            false
+            Ok(false)
         })?;
-        match error {
-            Some(e) => Err(e),
-            None => Ok(best),
-        }
+        Ok(best)
     }
 
     /// Visits the candidate primitives of `ray` until `visit(prim_id)` returns true, with
@@ -459,21 +454,10 @@ impl<'a> Bvh4<'a> {
         ray: &Ray,
         mut visit: F,
     ) -> Result<bool, BvhError> {
-        let mut error = None;
-        let found =
-            self.walk::<false, _>(&mut Bvh4Stack::new(), ray, |first, count, _| {
-                match self.leaf_slots(first, count) {
-                    Ok(slots) => slots.iter().any(|&p| p != EMPTY_SLOT && visit(p)),
-                    Err(e) => {
-                        error = Some(e);
-                        true
-                    }
-                }
-            })?;
-        match error {
-            Some(e) => Err(e),
-            None => Ok(found),
-        }
+        self.walk::<false, _>(&mut Bvh4Stack::new(), ray, |first, count, _| {
+            let slots = self.leaf_slots(first, count)?;
+            Ok(slots.iter().any(|&p| p != EMPTY_SLOT && visit(p)))
+        })
     }
 
     /// The blocks `blocks[first / 4 .. (first + count) / 4]` of a leaf, whose slot range must
@@ -541,15 +525,8 @@ impl<'a> Bvh4<'a> {
         // The nearest candidate so far, its normal and point not yet computed (one per query).
         let mut best: Option<(&Triangle4, Deferred)> = None;
         let mut probe = *ray;
-        let mut error = None;
-        self.visit_leaves_with(stack, ray, |first, count, t_max| {
-            let leaf = match Self::leaf_blocks(first, count, blocks) {
-                Ok(b) => b,
-                Err(e) => {
-                    error = Some(e);
-                    return true;
-                }
-            };
+        self.walk::<true, _>(stack, ray, |first, count, t_max| {
+            let leaf = Self::leaf_blocks(first, count, blocks)?;
             let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             for block in leaf {
                 probe.t_max = *t_max;
@@ -558,11 +535,8 @@ impl<'a> Bvh4<'a> {
                     best = Some((block, d));
                 }
             }
-            false
+            Ok(false)
         })?;
-        if let Some(e) = error {
-            return Err(e);
-        }
         let Some((block, d)) = best else {
             return Ok(None);
         };
@@ -590,28 +564,17 @@ impl<'a> Bvh4<'a> {
         let pre = WatertightRay::new(ray);
         let mut best: Option<(u32, Hit)> = None;
         let mut probe = *ray;
-        let mut error = None;
-        self.visit_leaves_with(stack, ray, |first, count, t_max| {
-            let leaf = match Self::leaf_blocks(first, count, blocks) {
-                Ok(b) => b,
-                Err(e) => {
-                    error = Some(e);
-                    return true;
-                }
-            };
-            for block in leaf {
+        self.walk::<true, _>(stack, ray, |first, count, t_max| {
+            for block in Self::leaf_blocks(first, count, blocks)? {
                 probe.t_max = *t_max;
                 if let Some((lane, hit)) = block.closest(&pre, &probe) {
                     *t_max = hit.t;
                     best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
                 }
             }
-            false
+            Ok(false)
         })?;
-        match error {
-            Some(e) => Err(e),
-            None => Ok(best),
-        }
+        Ok(best)
     }
 
     /// True if a triangle stored in `blocks` (laid out as for [`Bvh4::closest_triangle`])
@@ -650,24 +613,11 @@ impl<'a> Bvh4<'a> {
         blocks: &[Triangle4],
     ) -> Result<bool, BvhError> {
         let mut pre: Option<WatertightRay> = None;
-        let mut error = None;
-        let found =
-            self.walk::<false, _>(stack, ray, |first, count, _| {
-                match Self::leaf_blocks(first, count, blocks) {
-                    Ok(leaf) => {
-                        let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
-                        leaf.iter().any(|b| b.any(pre, ray))
-                    }
-                    Err(e) => {
-                        error = Some(e);
-                        true
-                    }
-                }
-            })?;
-        match error {
-            Some(e) => Err(e),
-            None => Ok(found),
-        }
+        self.walk::<false, _>(stack, ray, |first, count, _| {
+            let leaf = Self::leaf_blocks(first, count, blocks)?;
+            let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
+            Ok(leaf.iter().any(|b| b.any(pre, ray)))
+        })
     }
 }
 

@@ -154,43 +154,35 @@ fn closest4(
     let prims = Primitives::new(s, opts, ray);
     let mut best: Option<(u32, Hit)> = None;
     let mut probe = *ray;
-    let mut error = None;
-    b4.bvh
-        .visit_leaves_with(stack, ray, |first, count, t_max| {
-            let (slots, blocks) = match leaf4(b4, first, count) {
-                Ok(leaf) => leaf,
-                Err(e) => {
-                    error = Some(e);
-                    return true;
-                }
-            };
-            match &prims.pre {
-                // Triangles and spheres: each block's triangles at once, then its spheres.
-                Some(pre) => {
-                    for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
-                        probe.t_max = *t_max;
-                        if let Some((lane, hit)) = block.closest(pre, &probe) {
-                            *t_max = hit.t;
-                            best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
-                        }
-                        for &id in ids {
-                            if is_sphere(s, id) {
-                                closest_slot(&prims, id, &mut probe, t_max, &mut best);
-                            }
-                        }
+    b4.bvh.walk::<true, _>(stack, ray, |first, count, t_max| {
+        let (slots, blocks) = leaf4(b4, first, count)?;
+        match &prims.pre {
+            // Triangles and spheres: each block's triangles at once, then its spheres.
+            Some(pre) => {
+                for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
+                    probe.t_max = *t_max;
+                    if let Some((lane, hit)) = block.closest(pre, &probe) {
+                        *t_max = hit.t;
+                        best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
                     }
-                }
-                None => {
-                    for &id in slots {
-                        if id != EMPTY_SLOT {
+                    for &id in ids {
+                        if is_sphere(s, id) {
                             closest_slot(&prims, id, &mut probe, t_max, &mut best);
                         }
                     }
                 }
             }
-            false
-        })?;
-    error.map_or(Ok(best), Err)
+            None => {
+                for &id in slots {
+                    if id != EMPTY_SLOT {
+                        closest_slot(&prims, id, &mut probe, t_max, &mut best);
+                    }
+                }
+            }
+        }
+        Ok(false)
+    })?;
+    Ok(best)
 }
 
 /// True when a BVH primitive lies on the segment, through the 4-wide BVH (early out).
@@ -207,16 +199,9 @@ fn occluded4(
             .occluded_triangles_with(stack, ray, b4.triangle_blocks);
     }
     let prims = Primitives::new(s, opts, ray);
-    let mut error = None;
-    let found = b4.bvh.visit_leaves_with(stack, ray, |first, count, _| {
-        let (slots, blocks) = match leaf4(b4, first, count) {
-            Ok(leaf) => leaf,
-            Err(e) => {
-                error = Some(e);
-                return true;
-            }
-        };
-        match &prims.pre {
+    b4.bvh.walk::<true, _>(stack, ray, |first, count, _| {
+        let (slots, blocks) = leaf4(b4, first, count)?;
+        Ok(match &prims.pre {
             Some(pre) => blocks
                 .iter()
                 .zip(slots.chunks_exact(BVH4_WIDTH))
@@ -229,9 +214,8 @@ fn occluded4(
             None => slots
                 .iter()
                 .any(|&id| id != EMPTY_SLOT && prims.hit(id, ray).is_some()),
-        }
-    })?;
-    error.map_or(Ok(found), Err)
+        })
+    })
 }
 
 /// Visits every BVH primitive slot a 4-wide walk reaches along `ray` with `visit(id)` until it
@@ -246,15 +230,8 @@ fn any_slot4(
     stack: &mut Bvh4Stack,
     mut visit: impl FnMut(u32) -> bool,
 ) -> Result<bool, BvhError> {
-    let mut error = None;
-    let found = b4.bvh.visit_leaves_with(stack, ray, |first, count, _| {
-        let (slots, blocks) = match leaf4(b4, first, count) {
-            Ok(leaf) => leaf,
-            Err(e) => {
-                error = Some(e);
-                return true;
-            }
-        };
+    b4.bvh.walk::<true, _>(stack, ray, |first, count, _| {
+        let (slots, blocks) = leaf4(b4, first, count)?;
         for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
             if let Some(pre) = pre {
                 let spheres = !s.spheres.is_empty() && ids.iter().any(|&id| is_sphere(s, id));
@@ -263,12 +240,11 @@ fn any_slot4(
                 }
             }
             if ids.iter().any(|&id| id != EMPTY_SLOT && visit(id)) {
-                return true;
+                return Ok(true);
             }
         }
-        false
-    })?;
-    error.map_or(Ok(found), Err)
+        Ok(false)
+    })
 }
 
 /// Material index of BVH primitive `id` (validated by `prepare`).
