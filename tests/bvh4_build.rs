@@ -10,7 +10,7 @@
 
 mod common;
 
-#[allow(dead_code)] // only load_obj is used
+#[allow(dead_code)] // load_obj and procedural_mesh are used
 #[path = "../examples/common/mesh.rs"]
 mod mesh;
 
@@ -69,60 +69,13 @@ fn grid(n: usize) -> Vec<[Vec3; 3]> {
     tris
 }
 
-/// The procedural ~100k-triangle mesh of the bench (bench/src/rays.rs): a 160x160 heightfield
-/// and 48 bumpy spheres, without their zero-area pole triangles.
+/// The bench's procedural ~100k-triangle mesh (`examples/common/mesh.rs`): a 160x160
+/// heightfield and 48 bumpy spheres, without their zero-area pole triangles.
 fn procedural_mesh() -> Vec<[Vec3; 3]> {
-    let mut rng = rng(0xB0B4);
-    let (n, size) = (160, 20.0f32);
-    let height =
-        |x: f32, z: f32| 0.6 * (0.7 * x).sin() * (0.5 * z).cos() + 0.15 * (2.3 * x + z).sin();
-    let grid = |i: usize, j: usize| {
-        let x = -size * 0.5 + size * i as f32 / n as f32;
-        let z = -size * 0.5 + size * j as f32 / n as f32;
-        Vec3::new(x, height(x, z), z)
-    };
-    let mut tris = Vec::with_capacity(101_000);
-    for i in 0..n {
-        for j in 0..n {
-            let (a, b, c, d) = (
-                grid(i, j),
-                grid(i + 1, j),
-                grid(i + 1, j + 1),
-                grid(i, j + 1),
-            );
-            tris.push([a, c, b]);
-            tris.push([a, d, c]);
-        }
-    }
-    let (rings, segments) = (16, 32);
-    for _ in 0..48 {
-        let cx = (rng.random::<f32>() - 0.5) * size * 0.8;
-        let cz = (rng.random::<f32>() - 0.5) * size * 0.8;
-        let radius = 0.4 + 1.1 * rng.random::<f32>();
-        let centre = Vec3::new(cx, height(cx, cz) + radius * 0.8, cz);
-        let bump = rng.random::<f32>() * 6.0;
-        let point = |ring: usize, seg: usize| {
-            let theta = core::f32::consts::PI * ring as f32 / rings as f32;
-            let phi = core::f32::consts::TAU * seg as f32 / segments as f32;
-            let r = radius * (1.0 + 0.08 * (bump + 5.0 * theta).sin() * (3.0 * phi).cos());
-            centre
-                + r * Vec3::new(
-                    theta.sin() * phi.cos(),
-                    theta.cos(),
-                    theta.sin() * phi.sin(),
-                )
-        };
-        for ring in 0..rings {
-            for seg in 0..segments {
-                let (a, b) = (point(ring, seg), point(ring + 1, seg));
-                let (c, d) = (point(ring + 1, seg + 1), point(ring, seg + 1));
-                tris.push([a, b, c]);
-                tris.push([a, c, d]);
-            }
-        }
-    }
-    tris.retain(|[a, b, c]| (*b - *a).cross(*c - *a) != Vec3::ZERO);
-    tris
+    mesh::procedural_mesh()
+        .iter()
+        .map(|t| [t.a, t.b, t.c])
+        .collect()
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -421,7 +421,7 @@ fn main() {
         .max(1);
     let mut rows = Vec::new();
     if args.mesh.is_empty() {
-        let tris = rays::procedural_mesh();
+        let tris = mesh::procedural_mesh();
         rows.extend(bench_mesh("procedural", &tris, &args, threads));
     }
     for path in &args.mesh {

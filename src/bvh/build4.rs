@@ -233,8 +233,8 @@ impl OwnedBvh4 {
     /// only leaves. Then it merges sibling leaves: two leaf children of a 4-wide node whose
     /// primitives fit one block become one leaf (box = the union) if the union's surface area
     /// is at most the sum of theirs (so the SAH cost of their block tests does not grow); the
-    /// freed child slot is filled by opening the next inner child. Measured on the bench's
-    /// 100k-triangle mesh (binary leaves of at most 4): lane fill 0.775 -> 0.794 and 15 691 ->
+    /// freed child slot is filled by opening the next inner child. Measured on a 100k-triangle
+    /// mesh like the bench's (other sphere positions; binary leaves of at most 4): lane fill 0.775 -> 0.794 and 15 691 ->
     /// 15 593 nodes, SAH cost 23.61 -> 23.56; on the kitchen 0.728 -> 0.765, 19.49 -> 19.16.
     /// (Merging every pair that fits fills more lanes, 0.827 and 0.817, but raises the SAH cost
     /// on the first mesh, so it is not done.)
@@ -444,8 +444,8 @@ impl OwnedBvh4 {
 ///
 /// | mesh | leaf size | 4-wide nodes | lane fill | bytes/tri | SAH4 (1, 2) | binary build | conversion |
 /// |---|---|---|---|---|---|---|---|
-/// | procedural, 100k tris | 4 | 15 593 | 0.794 | 75.3 | 23.56, 28.01 | 109 ms | 17 ms |
-/// | procedural, 100k tris | 8 | 11 537 | 0.803 | 69.5 | 24.26, 30.32 | 89 ms | 10 ms |
+/// | procedural, 100k tris | 4 | 15 704 | 0.795 | 75.4 | 23.11, 27.38 | 68 ms | 9.5 ms |
+/// | procedural, 100k tris | 8 | 11 541 | 0.803 | 69.5 | 23.73, 29.54 | 70 ms | 12.9 ms |
 /// | kitchen, 57k tris | 4 | 8 855 | 0.765 | 77.4 | 19.16, 24.38 | 58 ms | 6 ms |
 /// | kitchen, 57k tris | 8 | 6 353 | 0.779 | 70.8 | 19.39, 25.12 | 54 ms | 6 ms |
 ///
