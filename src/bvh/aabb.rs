@@ -115,6 +115,34 @@ pub fn ray_aabb(
     }
 }
 
+/// For the box-test tests: an endless xorshift draw (seeded) from the values that stress a
+/// slab test (±0, ±inf, NaN, huge, tiny, small dyadics).
+#[cfg(test)]
+pub(super) fn special_values(seed: u64) -> impl FnMut() -> f32 {
+    const VALUES: [f32; 13] = [
+        f32::NEG_INFINITY,
+        -1e30,
+        -2.0,
+        -1.0,
+        -0.0,
+        0.0,
+        1e-30,
+        0.5,
+        1.0,
+        3.0,
+        1e30,
+        f32::INFINITY,
+        f32::NAN,
+    ];
+    let mut state = seed;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        VALUES[(state % VALUES.len() as u64) as usize]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

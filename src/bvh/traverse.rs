@@ -353,6 +353,7 @@ impl SlabRay {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bvh::aabb::special_values;
     use crate::bvh::ray_aabb;
     use glam::Vec3;
 
@@ -360,28 +361,7 @@ mod tests {
     /// special values (±0, ±inf, NaN, huge, tiny), including NaN box corners and pad lanes.
     #[test]
     fn slab_ray_matches_ray_aabb_bit_for_bit() {
-        let values = [
-            f32::NEG_INFINITY,
-            -1e30,
-            -2.0,
-            -1.0,
-            -0.0,
-            0.0,
-            1e-30,
-            0.5,
-            1.0,
-            3.0,
-            1e30,
-            f32::INFINITY,
-            f32::NAN,
-        ];
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut pick = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            values[(state % values.len() as u64) as usize]
-        };
+        let mut pick = special_values(0x2545_f491_4f6c_dd1du64);
         let mut compared = 0;
         for _ in 0..200_000 {
             let v = |p: &mut dyn FnMut() -> f32| Vec3::new(p(), p(), p());

@@ -624,6 +624,7 @@ impl<'a> Bvh4<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bvh::aabb::special_values;
     use crate::bvh::ray_aabb;
     use glam::Vec3;
 
@@ -719,28 +720,7 @@ mod tests {
     /// distance bits, on every combination of special values (±0, ±inf, NaN, huge, tiny).
     #[test]
     fn slab_ray4_matches_ray_aabb_bit_for_bit() {
-        let values = [
-            f32::NEG_INFINITY,
-            -1e30,
-            -2.0,
-            -1.0,
-            -0.0,
-            0.0,
-            1e-30,
-            0.5,
-            1.0,
-            3.0,
-            1e30,
-            f32::INFINITY,
-            f32::NAN,
-        ];
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut pick = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            values[(state % values.len() as u64) as usize]
-        };
+        let mut pick = special_values(0x9e37_79b9_7f4a_7c15u64);
         let (mut compared, mut hits) = (0, 0);
         for _ in 0..100_000 {
             let v = |p: &mut dyn FnMut() -> f32| Vec3::new(p(), p(), p());
