@@ -90,6 +90,17 @@ fn optics_and_intersections_never_allocate() {
     );
 }
 
+/// Renders `demo` (made at 40x30) into `rgb` with its camera and options.
+fn render_40x30(
+    ps: &whitted::trace::PreparedScene<'_>,
+    demo: &whitted::scenes::Demo,
+    rgb: &mut [f32],
+    stats: &mut whitted::trace::TraceStats,
+) {
+    whitted::trace::render_rows(ps, &demo.camera, &demo.options, 40, 30, 0, 30, rgb, stats)
+        .unwrap();
+}
+
 #[test]
 fn tracing_a_scene_never_allocates() {
     // Scene building (BVH, vectors) allocates on the host side; the trace itself must not.
@@ -98,18 +109,7 @@ fn tracing_a_scene_never_allocates() {
     let mut stats = whitted::trace::TraceStats::default();
     let before = allocations();
     let ps = demo.scene.scene().prepare().unwrap();
-    whitted::trace::render_rows(
-        &ps,
-        &demo.camera,
-        &demo.options,
-        40,
-        30,
-        0,
-        30,
-        &mut rgb,
-        &mut stats,
-    )
-    .unwrap();
+    render_40x30(&ps, &demo, &mut rgb, &mut stats);
     let after = allocations();
     assert!(
         stats.transmission_rays > 0 && stats.shadow_rays > 0,
@@ -156,18 +156,7 @@ fn the_4wide_bvh_never_allocates() {
     let mut stats = whitted::trace::TraceStats::default();
     let before = allocations();
     let ps = demo.scene.scene().prepare().unwrap();
-    whitted::trace::render_rows(
-        &ps,
-        &demo.camera,
-        &demo.options,
-        40,
-        30,
-        0,
-        30,
-        &mut rgb,
-        &mut stats,
-    )
-    .unwrap();
+    render_40x30(&ps, &demo, &mut rgb, &mut stats);
     let bvh = owned.as_bvh4();
     let ray = whitted::Ray::new(Vec3::ZERO, -Vec3::Z);
     let hit = bvh.closest_triangle(&ray, &blocks).unwrap();
