@@ -25,6 +25,7 @@ mod aabb;
 mod build;
 #[cfg(feature = "obvhs")]
 mod build4;
+mod lanes;
 mod node;
 mod node4;
 mod traverse;

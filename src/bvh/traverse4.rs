@@ -1,10 +1,10 @@
 use super::aabb::{inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
+use super::lanes::F4;
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
 use super::node4::{Bvh4Node, EMPTY_CHILD, EMPTY_SLOT};
 use super::traverse::{far_bound, widen_max, widen_min};
 use crate::geometry::Deferred;
 use crate::{Hit, Ray, Triangle4, WatertightRay};
-use glam::Vec4;
 
 /// The fixed number of entries of the 4-wide traversal stack: every inner node visited pushes
 /// at most three of its children, and the pending entries are siblings of the nodes on the
@@ -100,12 +100,12 @@ impl Default for Bvh4Stack {
 /// axis, each axis splatted across the four child lanes.
 #[derive(Clone, Copy)]
 struct SlabRay4 {
-    origin: [Vec4; 3],
-    inv: [Vec4; 3],
+    origin: [F4; 3],
+    inv: [F4; 3],
     /// Per axis: `1 / d` is negative, so the entry plane is the box maximum.
     negative: [bool; 3],
     /// `t_min` widened by [`PRUNE_MARGIN`](crate::bvh::PRUNE_MARGIN).
-    t_min: Vec4,
+    t_min: F4,
 }
 
 impl SlabRay4 {
@@ -114,14 +114,14 @@ impl SlabRay4 {
         let inv = inv_dir(ray.dir);
         let o = ray.origin;
         Self {
-            origin: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
-            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            origin: [F4::splat(o.x), F4::splat(o.y), F4::splat(o.z)],
+            inv: [F4::splat(inv.x), F4::splat(inv.y), F4::splat(inv.z)],
             negative: [
                 inv.x.is_sign_negative(),
                 inv.y.is_sign_negative(),
                 inv.z.is_sign_negative(),
             ],
-            t_min: Vec4::splat(widen_min(ray.t_min)),
+            t_min: F4::splat(widen_min(ray.t_min)),
         }
     }
 
@@ -135,35 +135,38 @@ impl SlabRay4 {
     /// minimum; here the minimum is taken first and padded once. The padding is monotone
     /// (`x <= y` implies `pad(x) <= pad(y)` after rounding), so `pad(min) == min(pad)` and the
     /// decisions are the same; a NaN slab distance constrains nothing in both (it fails every
-    /// comparison), and the running bounds are never NaN (`t_min`, `t_wide` are not).
+    /// comparison), and the running bounds are never NaN (`t_min`, `t_wide` are not). The pad
+    /// itself is `max(t·(1+2γ), t·(1−2γ))`: the first for `t > 0`, the second otherwise (equal
+    /// for zeros and infinities), which is `pad_far` without a select.
+    ///
+    /// The entry and exit planes are picked per axis by indexing (`min` and `max` are the two
+    /// halves of the node), so no branch depends on the ray's direction.
     #[inline(always)]
-    fn test(&self, node: &Bvh4Node, t_wide: f32) -> (u32, Vec4) {
+    fn test(&self, node: &Bvh4Node, t_wide: f32) -> (u32, [f32; 4]) {
+        let planes = [&node.min, &node.max];
         let mut t0 = self.t_min;
-        let mut t1 = Vec4::splat(t_wide);
+        let mut t1 = F4::splat(t_wide);
         for axis in 0..3 {
-            let (Some(lo), Some(hi), Some(o), Some(inv), Some(&neg)) = (
-                node.min.get(axis),
-                node.max.get(axis),
+            let (Some(o), Some(inv), Some(&neg)) = (
                 self.origin.get(axis),
                 self.inv.get(axis),
                 self.negative.get(axis),
             ) else {
                 continue;
             };
-            let (lo, hi) = (Vec4::from_array(*lo), Vec4::from_array(*hi));
-            let (entry, exit) = if neg { (hi, lo) } else { (lo, hi) };
-            let near = (entry - *o) * *inv;
-            let far = (exit - *o) * *inv;
-            t0 = Vec4::select(near.cmpgt(t0), near, t0);
-            t1 = Vec4::select(far.cmplt(t1), far, t1);
+            let (entry, exit) = (planes[usize::from(neg)], planes[usize::from(!neg)]);
+            let (Some(entry), Some(exit)) = (entry.get(axis), exit.get(axis)) else {
+                continue;
+            };
+            let near = F4::load(entry).sub(*o).mul(*inv);
+            let far = F4::load(exit).sub(*o).mul(*inv);
+            t0 = near.max_or(t0);
+            t1 = far.min_or(t1);
         }
-        // pad_far lane-wise, once.
-        let t1 = Vec4::select(
-            t1.cmpgt(Vec4::ZERO),
-            t1 * SLAB_FAR_SCALE,
-            t1 * SLAB_FAR_SCALE_NEG,
-        );
-        (t0.cmple(t1).bitmask(), t0)
+        let t1 = t1
+            .mul(F4::splat(SLAB_FAR_SCALE))
+            .max_or(t1.mul(F4::splat(SLAB_FAR_SCALE_NEG)));
+        (t0.le_mask(t1), t0.to_array())
     }
 }
 
@@ -290,7 +293,6 @@ impl<'a> Bvh4<'a> {
                 // checks it; an empty child that is entered anyway is ChildOutOfRange below).
                 let (hits, t_entry) = slab.test(node, t_wide);
                 if hits != 0 {
-                    let t_entry = t_entry.to_array();
                     let at = |i: usize| Pending {
                         child: node.child.get(i).copied().unwrap_or(EMPTY_CHILD),
                         count: node.count.get(i).copied().unwrap_or(0),
@@ -750,7 +752,7 @@ mod tests {
                     lo,
                     hi,
                 );
-                let got = (mask >> i & 1 == 1).then(|| t0.to_array()[i]);
+                let got = (mask >> i & 1 == 1).then(|| t0[i]);
                 assert_eq!(
                     got.map(f32::to_bits),
                     expected.map(f32::to_bits),
