@@ -926,15 +926,18 @@ fn crate_intersectors_agree_with_brute_force() {
 // ---------------------------------------------------------------------------------------------
 // The 4-wide BVH (converted from the binary one): the same answers, and the same safety
 
-use whitted::bvh::{Bvh4, Bvh4Node, Bvh4Stack, OwnedBvh4, EMPTY_CHILD, EMPTY_SLOT};
+use whitted::bvh::{
+    Bvh4, Bvh4Node, Bvh4Stack, Bvh8Stack, OwnedBvh4, OwnedBvh8, WideBvh, WideNode, WideStack,
+    BVH4_STACK_SIZE, BVH8_STACK_SIZE, EMPTY_CHILD, EMPTY_SLOT,
+};
 use whitted::Triangle4;
 
 fn to_bvh4(owned: &OwnedBvh) -> OwnedBvh4 {
     OwnedBvh4::from_bvh(&owned.as_bvh()).expect("a valid binary BVH converts")
 }
 
-/// The 4-wide BVH's nearest hit must be brute force's (as [`assert_closest_agrees`]).
-fn assert_closest4_agrees(scene: &Scene, bvh: Bvh4<'_>, ray: &Ray) {
+/// The 4- or 8-wide BVH's nearest hit must be brute force's (as [`assert_closest_agrees`]).
+fn assert_closest4_agrees<const W: usize>(scene: &Scene, bvh: WideBvh<'_, W>, ray: &Ray) {
     let got = bvh
         .closest_hit(ray, |id, r| scene.intersect(id, r))
         .unwrap();
@@ -954,11 +957,11 @@ fn assert_closest4_agrees(scene: &Scene, bvh: Bvh4<'_>, ray: &Ray) {
 
 /// `closest_triangle` / `occluded_triangles` over `Triangle4` blocks must equal brute force
 /// with the crate's watertight `ray_triangle`, to the bit (t, u, v, point, normal).
-fn assert_blocks_agree(
+fn assert_blocks_agree<const W: usize, const N: usize>(
     tris: &[[Vec3; 3]],
-    bvh: Bvh4<'_>,
+    bvh: WideBvh<'_, W>,
     blocks: &[Triangle4],
-    stack: &mut Bvh4Stack,
+    stack: &mut WideStack<N>,
     ray: &Ray,
 ) -> bool {
     let mut want: Option<(u32, Hit)> = None;
@@ -1001,12 +1004,29 @@ fn bvh4_equals_brute_force() {
         (BuildQuality::Slow, 1e-2),
     ] {
         let scene = Scene::random(rng, 1500, 150, extent);
-        let owned = to_bvh4(&build(&scene, q));
+        let binary = build(&scene, q);
+        let owned = to_bvh4(&binary);
         let bvh = owned.as_bvh4();
         assert_eq!(bvh.validate(scene.count()), Ok(()));
+        let owned8 = OwnedBvh8::from_bvh(&binary.as_bvh()).unwrap();
+        let bvh8 = owned8.as_bvh8();
+        assert_eq!(bvh8.validate(scene.count()), Ok(()));
+        assert!(owned8.nodes.len() < owned.nodes.len());
         for _ in 0..1500 {
             let ray = random_ray(rng, extent);
             assert_closest4_agrees(&scene, bvh, &ray);
+            assert_closest4_agrees(&scene, bvh8, &ray);
+            let want = scene.brute_hits(&ray);
+            let mut seen = Vec::new();
+            bvh8.any_hit(&ray, |id| {
+                if scene.intersect(id, &ray).is_some() {
+                    seen.push(id);
+                }
+                false
+            })
+            .unwrap();
+            seen.sort_unstable();
+            assert_eq!(seen, want, "8-wide: every blocker visited once: {ray:?}");
             let want = scene.brute_hits(&ray);
             let got = bvh.any_hit(&ray, |id| scene.intersect(id, &ray).is_some());
             assert_eq!(got, Ok(!want.is_empty()), "{ray:?}");
@@ -1029,27 +1049,38 @@ fn bvh4_equals_brute_force() {
 #[test]
 fn bvh4_triangle_blocks_equal_brute_force_bit_for_bit() {
     let rng = &mut rng(22);
-    let mut stack = Bvh4Stack::new();
+    let (mut stack, mut stack8) = (Bvh4Stack::new(), Bvh8Stack::new());
     let mut occluded = 0;
-    // Random soups at several scales, and meshes with rays through shared vertices and edges.
+    // Random soups at several scales, and meshes with rays through shared vertices and edges;
+    // the 4-wide and the 8-wide BVH of each.
     for extent in [1e-3, 1.0, 1e5] {
         let scene = Scene::random(rng, 800, 0, extent);
         let owned = build_bvh4_for(&scene.tris);
         let blocks = owned.triangle_blocks(&scene.tris);
+        let owned8 = whitted::bvh::build_bvh8(&scene.tris, &[], BuildQuality::Medium);
+        let blocks8 = owned8.triangle_blocks(&scene.tris);
         for _ in 0..1500 {
             let ray = random_ray(rng, extent);
-            occluded += assert_blocks_agree(&scene.tris, owned.as_bvh4(), &blocks, &mut stack, &ray)
-                as usize;
+            let hit4 = assert_blocks_agree(&scene.tris, owned.as_bvh4(), &blocks, &mut stack, &ray);
+            let hit8 =
+                assert_blocks_agree(&scene.tris, owned8.as_bvh8(), &blocks8, &mut stack8, &ray);
+            assert_eq!(hit4, hit8);
+            occluded += hit4 as usize;
         }
     }
     for scale in [1e-2, 1.0, 1e3] {
         let mesh = heightfield(rng, 16, scale);
         let owned = build_bvh4_for(&mesh.tris);
         let blocks = owned.triangle_blocks(&mesh.tris);
+        let owned8 = whitted::bvh::build_bvh8(&mesh.tris, &[], BuildQuality::Medium);
+        let blocks8 = owned8.triangle_blocks(&mesh.tris);
         for _ in 0..3000 {
             let ray = ray_at_shared_point(rng, &mesh, scale);
-            occluded += assert_blocks_agree(&mesh.tris, owned.as_bvh4(), &blocks, &mut stack, &ray)
-                as usize;
+            let hit4 = assert_blocks_agree(&mesh.tris, owned.as_bvh4(), &blocks, &mut stack, &ray);
+            let hit8 =
+                assert_blocks_agree(&mesh.tris, owned8.as_bvh8(), &blocks8, &mut stack8, &ray);
+            assert_eq!(hit4, hit8);
+            occluded += hit4 as usize;
         }
     }
     assert!(occluded > 9000, "{occluded}");
@@ -1085,7 +1116,11 @@ fn bvh4_empty_and_tiny_scenes() {
 }
 
 fn node4(children: &[(u32, u32)]) -> Bvh4Node {
-    let mut n = Bvh4Node::EMPTY;
+    node_w(children)
+}
+
+fn node_w<const W: usize>(children: &[(u32, u32)]) -> WideNode<W> {
+    let mut n = WideNode::EMPTY;
     for (i, &(child, count)) in children.iter().enumerate() {
         n.set_child(i, [0.0; 3], [1.0; 3], child, count);
     }
@@ -1205,30 +1240,41 @@ fn bvh4_depth_limit_and_stack() {
     assert_eq!(Bvh4::new(&ok, &idx).validate(1), Ok(()));
     let deep = chain4(MAX_TRAVERSAL_DEPTH + 1);
     assert_eq!(Bvh4::new(&deep, &idx).validate(1), Err(BvhError::TooDeep));
-    // A full 4-wide chain at the depth limit: three pending siblings per level fit the stack.
+    full_chain_fills_the_stack::<4, BVH4_STACK_SIZE>();
+    full_chain_fills_the_stack::<8, BVH8_STACK_SIZE>();
+}
+
+/// A full `W`-wide chain at the depth limit: `W - 1` pending siblings per level fit the stack
+/// of `N` entries exactly as its bound says, and one level more overflows it and says so.
+fn full_chain_fills_the_stack<const W: usize, const N: usize>() {
     let d = MAX_TRAVERSAL_DEPTH;
     // Leaves own distinct slots (shared slots would be reported as a cycle).
-    let leaf = |i: usize, k: usize| ((4 * (4 * i + k)) as u32, 4);
-    let nodes: Vec<Bvh4Node> = (0..=d)
-        .map(|i| {
-            let next = if i < d { (i as u32 + 1, 0) } else { leaf(i, 0) };
-            node4(&[next, leaf(i, 1), leaf(i, 2), leaf(i, 3)])
-        })
+    let leaf = |i: usize, k: usize| ((4 * (W * i + k)) as u32, 4);
+    let level = |i: usize, next: (u32, u32)| {
+        let children: Vec<(u32, u32)> = (0..W)
+            .map(|k| if k == 0 { next } else { leaf(i, k) })
+            .collect();
+        node_w::<W>(&children)
+    };
+    let nodes: Vec<WideNode<W>> = (0..=d)
+        .map(|i| level(i, if i < d { (i as u32 + 1, 0) } else { leaf(i, 0) }))
         .collect();
-    let idx = vec![0u32; 16 * (d + 2)];
+    let idx = vec![0u32; 4 * W * (d + 2)];
     // Every box is entered at t = 4: ties keep child order, so the inner child 0 is
-    // descended into and the three leaves of every level stay pending (3 per level).
-    let bvh = Bvh4::new(&nodes, &idx);
+    // descended into and the W - 1 leaves of every level stay pending.
+    let bvh = WideBvh::new(&nodes, &idx);
     assert_eq!(bvh.validate(1), Ok(()));
+    assert_eq!(N, (W - 1) * (d + 1));
+    let mut stack = WideStack::<N>::new();
     let mut leaves = 0;
     assert_eq!(
-        bvh.visit_leaves(&unit_ray(), |_, _, _| {
+        bvh.visit_leaves_with(&mut stack, &unit_ray(), |_, _, _| {
             leaves += 1;
             false
         }),
         Ok(false)
     );
-    assert_eq!(leaves, 3 * d + 4);
+    assert_eq!(leaves, (W - 1) * d + W);
     // One level deeper (unvalidated) must overflow the stack and say so.
     let mut deeper = nodes.clone();
     let last = deeper.len() as u32;
@@ -1236,13 +1282,8 @@ fn bvh4_depth_limit_and_stack() {
         .last_mut()
         .unwrap()
         .set_child(0, [0.0; 3], [1.0; 3], last, 0);
-    deeper.push(node4(&[
-        leaf(d + 1, 0),
-        leaf(d + 1, 1),
-        leaf(d + 1, 2),
-        leaf(d + 1, 3),
-    ]));
-    let r = Bvh4::new(&deeper, &idx).visit_leaves(&unit_ray(), |_, _, _| false);
+    deeper.push(level(d + 1, leaf(d + 1, 0)));
+    let r = WideBvh::new(&deeper, &idx).visit_leaves_with(&mut stack, &unit_ray(), |_, _, _| false);
     assert_eq!(r, Err(BvhError::StackOverflow));
 }
 
@@ -1257,38 +1298,69 @@ proptest! {
         ray_seed in any::<u64>(),
     ) {
         let (scene, owned) = fuzz_scene();
-        let owned4 = to_bvh4(owned);
-        let blocks = owned4.triangle_blocks(&scene.tris);
-        let mut nodes = owned4.nodes.clone();
-        let mut idx = owned4.primitive_indices.clone();
-        for &(at, field, lane, value) in &edits {
-            let n = at.get_mut(&mut nodes);
-            let small = value % (nodes_len_hint() as u32);
-            match field {
-                0..=2 => n.min[field][lane] = f32::from_bits(value),
-                3..=5 => n.max[field - 3][lane] = f32::from_bits(value),
-                6 => n.child[lane] = small,
-                7 => n.count[lane] = value % 9,
-                8 => { let k = value as usize % idx.len().max(1); if let Some(s) = idx.get_mut(k) { *s = small; } }
-                _ => { let m = nodes.len(); nodes.truncate(1 + value as usize % m); }
+        mutated_wide_bvh_never_panics(scene, &to_bvh4(owned), &edits, ray_seed, &mut Bvh4Stack::new())?;
+    }
+
+    /// The same for the 8-wide BVH.
+    #[test]
+    fn mutated_bvh8_never_panics(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), 0usize..10, 0usize..8, any::<u32>()), 1..4),
+        ray_seed in any::<u64>(),
+    ) {
+        let (scene, owned) = fuzz_scene();
+        let owned8 = OwnedBvh8::from_bvh(&owned.as_bvh()).unwrap();
+        mutated_wide_bvh_never_panics(scene, &owned8, &edits, ray_seed, &mut Bvh8Stack::new())?;
+    }
+}
+
+/// Applies `edits` (node, field, lane, value) to a copy of `owned`, then validates and runs
+/// the four queries on a few rays: none may panic or hang, and a BVH that validates never
+/// errors (except block queries on a leaf a count edit misaligned).
+fn mutated_wide_bvh_never_panics<const W: usize, const N: usize>(
+    scene: &Scene,
+    owned: &whitted::bvh::OwnedWideBvh<W>,
+    edits: &[(prop::sample::Index, usize, usize, u32)],
+    ray_seed: u64,
+    stack: &mut WideStack<N>,
+) -> Result<(), TestCaseError> {
+    let blocks = owned.triangle_blocks(&scene.tris);
+    let mut nodes = owned.nodes.clone();
+    let mut idx = owned.primitive_indices.clone();
+    for &(at, field, lane, value) in edits {
+        let n = at.get_mut(&mut nodes);
+        let small = value % (nodes_len_hint() as u32);
+        match field {
+            0..=2 => n.min[field][lane] = f32::from_bits(value),
+            3..=5 => n.max[field - 3][lane] = f32::from_bits(value),
+            6 => n.child[lane] = small,
+            7 => n.count[lane] = value % 9,
+            8 => {
+                let k = value as usize % idx.len().max(1);
+                if let Some(s) = idx.get_mut(k) {
+                    *s = small;
+                }
             }
-        }
-        let bvh = Bvh4::new(&nodes, &idx);
-        let valid = bvh.validate(scene.count());
-        let rng = &mut rng(ray_seed);
-        let mut stack = Bvh4Stack::new();
-        for _ in 0..4 {
-            let ray = random_ray(rng, 2.0);
-            let closest = bvh.closest_hit(&ray, |id, r| scene.intersect(id, r));
-            let any = bvh.any_hit(&ray, |id| scene.intersect(id, &ray).is_some());
-            let cb = bvh.closest_triangle_with(&mut stack, &ray, &blocks);
-            let ob = bvh.occluded_triangles_with(&mut stack, &ray, &blocks);
-            if valid.is_ok() {
-                prop_assert!(closest.is_ok() && any.is_ok());
-                // Blocks may still be misaligned by a count edit; anything else is fine.
-                prop_assert!(cb.is_ok() || cb == Err(BvhError::LeafOutOfRange));
-                prop_assert!(ob.is_ok() || ob == Err(BvhError::LeafOutOfRange));
+            _ => {
+                let m = nodes.len();
+                nodes.truncate(1 + value as usize % m);
             }
         }
     }
+    let bvh = WideBvh::new(&nodes, &idx);
+    let valid = bvh.validate(scene.count());
+    let rng = &mut rng(ray_seed);
+    for _ in 0..4 {
+        let ray = random_ray(rng, 2.0);
+        let closest = bvh.closest_hit(&ray, |id, r| scene.intersect(id, r));
+        let any = bvh.any_hit(&ray, |id| scene.intersect(id, &ray).is_some());
+        let cb = bvh.closest_triangle_with(stack, &ray, &blocks);
+        let ob = bvh.occluded_triangles_with(stack, &ray, &blocks);
+        if valid.is_ok() {
+            prop_assert!(closest.is_ok() && any.is_ok());
+            // Blocks may still be misaligned by a count edit; anything else is fine.
+            prop_assert!(cb.is_ok() || cb == Err(BvhError::LeafOutOfRange));
+            prop_assert!(ob.is_ok() || ob == Err(BvhError::LeafOutOfRange));
+        }
+    }
+    Ok(())
 }

@@ -4,7 +4,7 @@ use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::RayHit;
-use whitted::bvh::{Bvh, Bvh4, Bvh4Stack};
+use whitted::bvh::{Bvh, Bvh8Stack, WideBvh};
 use whitted::trace::Triangle;
 use whitted::{ray_triangle_pre, Ray, Triangle4, WatertightRay};
 
@@ -37,21 +37,25 @@ pub trait Contender: Sync {
     fn thread_setup(&self) {}
 }
 
-/// whitted's 4-wide BVH (`Bvh4`, converted once from obvhs's `Bvh2`) with its triangles in
-/// `Triangle4` blocks, four watertight tests at a time (`closest_triangle`,
+/// whitted's `W`-wide BVH (`Bvh4` or `Bvh8`, converted once from obvhs's `Bvh2`) with its
+/// triangles in `Triangle4` blocks, four watertight tests at a time (`closest_triangle`,
 /// `occluded_triangles`): the kernel's fast path.
-pub struct Whitted4<'a> {
-    pub bvh: Bvh4<'a>,
+pub struct WhittedWide<'a, const W: usize> {
+    pub bvh: WideBvh<'a, W>,
     pub blocks: &'a [Triangle4],
 }
 
-impl Contender for Whitted4<'_> {
+impl<const W: usize> Contender for WhittedWide<'_, W> {
     fn name(&self) -> &'static str {
-        "whitted"
+        if W == 8 {
+            "whitted-bvh8"
+        } else {
+            "whitted"
+        }
     }
 
     fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {
-        let mut stack = Bvh4Stack::new();
+        let mut stack = Bvh8Stack::new();
         for (ray, o) in rays.iter().zip(out) {
             *o = match self.bvh.closest_triangle_with(&mut stack, ray, self.blocks) {
                 Ok(Some((prim, h))) => Nearest { prim, t: h.t },
@@ -61,7 +65,7 @@ impl Contender for Whitted4<'_> {
     }
 
     fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
-        let mut stack = Bvh4Stack::new();
+        let mut stack = Bvh8Stack::new();
         for (ray, o) in rays.iter().zip(out) {
             *o = self
                 .bvh

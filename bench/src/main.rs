@@ -17,10 +17,10 @@ mod rays;
 use std::time::{Duration, Instant};
 
 use argh::FromArgs;
-use contenders::{Contender, Nearest, ObvhsBvh2, ObvhsCwBvh, Whitted, Whitted4};
+use contenders::{Contender, Nearest, ObvhsBvh2, ObvhsCwBvh, Whitted, WhittedWide};
 use rayon::prelude::*;
 use serde::Serialize;
-use whitted::bvh::{build_bvh, build_bvh4, BuildQuality};
+use whitted::bvh::{build_bvh, build_bvh4, build_bvh8, BuildQuality};
 use whitted::trace::Triangle;
 use whitted::Ray;
 
@@ -289,11 +289,23 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         .as_bvh4()
         .validate(tris.len())
         .expect("the 4-wide conversion is valid");
-    let whitted4 = Whitted4 {
+    let whitted4 = WhittedWide {
         bvh: owned4.as_bvh4(),
         blocks: &blocks,
     };
     let bvh4_bytes = owned4.memory_bytes();
+    let start = Instant::now();
+    let owned8 = build_bvh8(&triangles, &[], BuildQuality::Medium);
+    let blocks8 = owned8.triangle_blocks(&triangles);
+    let build8 = start.elapsed();
+    owned8
+        .as_bvh8()
+        .validate(tris.len())
+        .expect("the 8-wide conversion is valid");
+    let whitted8 = WhittedWide {
+        bvh: owned8.as_bvh8(),
+        blocks: &blocks8,
+    };
     let whitted = Whitted { bvh, tris };
     let obvhs2 = ObvhsBvh2 {
         bvh: &owned.bvh2,
@@ -316,6 +328,13 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         100.0 * owned4.lane_fill(),
         build4.as_secs_f64() * 1e3,
         per_tri(bvh4_bytes)
+    );
+    println!(
+        "| whitted-bvh8 | whitted Bvh8 ({} nodes, {:.0} % of block lanes used), the same binary build collapsed to 8 wide, Triangle4 blocks | {:.1} | {:.1} |",
+        owned8.nodes.len(),
+        100.0 * owned8.lane_fill(),
+        build8.as_secs_f64() * 1e3,
+        per_tri(owned8.memory_bytes())
     );
     println!(
         "| whitted-bvh2, obvhs-bvh2 | obvhs Bvh2 (PLOC medium_build, leaves <= 8), one build shared | {:.1} | {:.1} |",
@@ -341,7 +360,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         per_tri(embree.commit_bytes)
     );
 
-    let mut contenders: Vec<&dyn Contender> = vec![&whitted4];
+    let mut contenders: Vec<&dyn Contender> = vec![&whitted4, &whitted8];
     if args.with_bvh2 {
         contenders.push(&whitted);
     }

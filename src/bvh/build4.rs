@@ -9,9 +9,9 @@
 
 use super::build::{build_bvh_with_params, BuildQuality};
 use super::node::{BvhError, BvhNode};
-use super::node4::{Bvh4Node, BVH4_WIDTH, EMPTY_SLOT};
+use super::node4::{WideNode, BVH4_WIDTH, EMPTY_SLOT};
 use super::traverse::Bvh;
-use super::traverse4::Bvh4;
+use super::traverse4::{Bvh4, Bvh8, WideBvh};
 use crate::geometry::Triangle4;
 use glam::Vec3;
 use obvhs::BvhBuildParams;
@@ -24,9 +24,10 @@ use obvhs::BvhBuildParams;
 /// ```
 pub const BVH4_LEAF_PRIMS: u32 = 4;
 
-/// A 4-wide BVH owned by the host; [`OwnedBvh4::as_bvh4`] lends it to the kernel.
+/// A `W`-wide BVH owned by the host ([`OwnedBvh4`], [`OwnedBvh8`]); [`OwnedWideBvh::as_wide`]
+/// lends it to the kernel.
 ///
-/// Layout (the contract of [`Bvh4Node`]):
+/// Layout (the contract of [`WideNode`]):
 /// - `nodes[0]` is the root; an empty `nodes` is an empty scene. Nodes are in depth-first
 ///   order: a node's inner children are contiguous and come after it.
 /// - every leaf child's slot range `child .. child + count` starts at a multiple of 4 and
@@ -44,13 +45,47 @@ pub const BVH4_LEAF_PRIMS: u32 = 4;
 /// slots.sort();
 /// assert_eq!(slots, [0, 1, EMPTY_SLOT, EMPTY_SLOT]);
 /// ```
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct OwnedBvh4 {
+#[derive(Clone, Debug, PartialEq)]
+pub struct OwnedWideBvh<const W: usize> {
     /// The nodes; `nodes[0]` is the root.
-    pub nodes: Vec<Bvh4Node>,
+    pub nodes: Vec<WideNode<W>>,
     /// Leaf slots to original primitive ids ([`EMPTY_SLOT`] for padding); a multiple of 4 long.
     pub primitive_indices: Vec<u32>,
 }
+
+impl<const W: usize> Default for OwnedWideBvh<W> {
+    /// An empty BVH (an empty scene).
+    ///
+    /// ```
+    /// assert!(whitted::bvh::OwnedBvh4::default().nodes.is_empty());
+    /// ```
+    fn default() -> Self {
+        Self {
+            nodes: Vec::new(),
+            primitive_indices: Vec::new(),
+        }
+    }
+}
+
+/// A host-owned 4-wide BVH ([`OwnedWideBvh`] of [`Bvh4Node`](crate::bvh::Bvh4Node)s).
+///
+/// ```
+/// assert!(whitted::bvh::OwnedBvh4::default().as_bvh4().nodes.is_empty());
+/// ```
+pub type OwnedBvh4 = OwnedWideBvh<4>;
+
+/// A host-owned 8-wide BVH ([`OwnedWideBvh`] of [`Bvh8Node`](crate::bvh::Bvh8Node)s): the same
+/// collapse, opening inner children until a node has eight.
+///
+/// ```
+/// use whitted::{bvh::{build_bvh, BuildQuality, OwnedBvh4, OwnedBvh8}, Vec3};
+/// let spheres: Vec<_> = (0..200).map(|i| (Vec3::new(3.0 * i as f32, 0.0, 0.0), 1.0)).collect();
+/// let binary = build_bvh(&[], &spheres, BuildQuality::Medium);
+/// let (b4, b8) = (OwnedBvh4::from_bvh(&binary.as_bvh()).unwrap(), OwnedBvh8::from_bvh(&binary.as_bvh()).unwrap());
+/// assert!(b8.nodes.len() < b4.nodes.len());
+/// assert_eq!(b8.as_bvh8().validate(200), Ok(()));
+/// ```
+pub type OwnedBvh8 = OwnedWideBvh<8>;
 
 /// An axis-aligned box as `(min, max)` corners, copied exactly from binary nodes.
 type Box3 = ([f32; 3], [f32; 3]);
@@ -136,14 +171,14 @@ impl Collapse<'_, '_> {
         Ok([self.part(a)?, self.part(b)?])
     }
 
-    /// The children of the 4-wide node made from the binary inner node `index`: open the
-    /// inner part with the largest surface area (ties: the first) until there are four parts
+    /// The children of the `W`-wide node made from the binary inner node `index`: open the
+    /// inner part with the largest surface area (ties: the first) until there are `W` parts
     /// or only leaves; then, if enabled, merge two sibling leaves ([`merge_one_pair`]) and
     /// open again, until no merge applies.
-    fn collapse(&self, index: u32) -> Result<Vec<Part>, BvhError> {
+    fn collapse<const W: usize>(&self, index: u32) -> Result<Vec<Part>, BvhError> {
         let mut parts: Vec<Part> = self.children(index)?.into();
         loop {
-            while parts.len() < BVH4_WIDTH {
+            while parts.len() < W {
                 let mut widest: Option<(usize, f32)> = None;
                 for (i, part) in parts.iter().enumerate() {
                     if let Part::Inner(n) = *part {
@@ -225,7 +260,7 @@ fn merge_one_pair(parts: &mut Vec<Part>) -> bool {
     true
 }
 
-impl OwnedBvh4 {
+impl<const W: usize> OwnedWideBvh<W> {
     /// Converts a binary BVH (obvhs's `Bvh2` layout, e.g. [`OwnedBvh::as_bvh`]) by the standard
     /// collapse (Embree's and tinybvh's BVH4 conversion): each 4-wide node starts from a binary
     /// inner node's two children and repeatedly opens the inner child with the largest surface
@@ -278,7 +313,7 @@ impl OwnedBvh4 {
             return Ok(out);
         };
         let collapse = Collapse { bvh, merge_leaves };
-        out.nodes.push(Bvh4Node::EMPTY);
+        out.nodes.push(WideNode::EMPTY);
         if root.is_leaf() {
             let part = collapse.part(0)?;
             out.fill(&collapse, 0, vec![part], &mut Vec::new())?;
@@ -288,7 +323,7 @@ impl OwnedBvh4 {
         let mut pending = vec![(0usize, 0u32)];
         let mut inner = Vec::new();
         while let Some((out_index, binary)) = pending.pop() {
-            let parts = collapse.collapse(binary)?;
+            let parts = collapse.collapse::<W>(binary)?;
             out.fill(&collapse, out_index, parts, &mut inner)?;
             // Reversed, so the first inner child is converted (and its leaves laid out) first.
             pending.extend(inner.drain(..).rev());
@@ -305,7 +340,7 @@ impl OwnedBvh4 {
         parts: Vec<Part>,
         inner: &mut Vec<(usize, u32)>,
     ) -> Result<(), BvhError> {
-        let mut node = Bvh4Node::EMPTY;
+        let mut node = WideNode::<W>::EMPTY;
         for (i, part) in parts.into_iter().enumerate() {
             match part {
                 Part::Inner(binary) => {
@@ -315,7 +350,7 @@ impl OwnedBvh4 {
                     if child == u32::MAX {
                         return Err(BvhError::ChildOutOfRange);
                     }
-                    self.nodes.push(Bvh4Node::EMPTY);
+                    self.nodes.push(WideNode::EMPTY);
                     let (lo, hi) = node_box(collapse.node(binary)?);
                     node.set_child(i, lo, hi, child, 0);
                     inner.push((index, binary));
@@ -352,12 +387,12 @@ impl OwnedBvh4 {
     /// ```
     /// use whitted::{bvh::{build_bvh4, BuildQuality}, Vec3};
     /// let owned = build_bvh4(&[], &[(Vec3::ZERO, 1.0), (Vec3::X, 1.0)], BuildQuality::Fast);
-    /// let bvh = owned.as_bvh4();
+    /// let bvh = owned.as_wide();
     /// assert_eq!(bvh.nodes.as_ptr(), owned.nodes.as_ptr());
     /// assert_eq!(bvh.primitive_indices.len(), 4); // both spheres in one padded block
     /// ```
-    pub fn as_bvh4(&self) -> Bvh4<'_> {
-        Bvh4::new(&self.nodes, &self.primitive_indices)
+    pub fn as_wide(&self) -> WideBvh<'_, W> {
+        WideBvh::new(&self.nodes, &self.primitive_indices)
     }
 
     /// The 4-lane triangle blocks in slot order: block `k` holds slots `4k .. 4k + 4`. A lane
@@ -415,7 +450,7 @@ impl OwnedBvh4 {
     }
 
     /// The bytes the kernel reads for this BVH and its triangle blocks: the nodes, the slots
-    /// and one [`Triangle4`] per block (`128 * nodes + 4 * slots + 160 * slots / 4`). Divide by
+    /// and one [`Triangle4`] per block (`32 W * nodes + 4 * slots + 160 * slots / 4`). Divide by
     /// the triangle count for bytes per triangle.
     ///
     /// ```
@@ -425,9 +460,35 @@ impl OwnedBvh4 {
     /// ```
     pub fn memory_bytes(&self) -> usize {
         let slots = self.primitive_indices.len();
-        core::mem::size_of::<Bvh4Node>() * self.nodes.len()
+        core::mem::size_of::<WideNode<W>>() * self.nodes.len()
             + core::mem::size_of::<u32>() * slots
             + core::mem::size_of::<Triangle4>() * slots.div_ceil(BVH4_WIDTH)
+    }
+}
+
+impl OwnedBvh4 {
+    /// [`OwnedWideBvh::as_wide`] as a [`Bvh4`].
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality}, Vec3};
+    /// let owned = build_bvh4(&[], &[(Vec3::ZERO, 1.0)], BuildQuality::Fast);
+    /// assert_eq!(owned.as_bvh4().validate(1), Ok(()));
+    /// ```
+    pub fn as_bvh4(&self) -> Bvh4<'_> {
+        self.as_wide()
+    }
+}
+
+impl OwnedBvh8 {
+    /// [`OwnedWideBvh::as_wide`] as a [`Bvh8`].
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh8, BuildQuality}, Vec3};
+    /// let owned = build_bvh8(&[], &[(Vec3::ZERO, 1.0)], BuildQuality::Fast);
+    /// assert_eq!(owned.as_bvh8().validate(1), Ok(()));
+    /// ```
+    pub fn as_bvh8(&self) -> Bvh8<'_> {
+        self.as_wide()
     }
 }
 
@@ -492,9 +553,45 @@ pub fn build_bvh4_with_params(
     spheres: &[(Vec3, f32)],
     params: BvhBuildParams,
 ) -> OwnedBvh4 {
+    build_wide_with_params(triangles, spheres, params)
+}
+
+/// [`build_bvh4`] for 8-wide nodes: the same binary build (leaves of at most
+/// [`BVH4_LEAF_PRIMS`]), collapsed to [`OwnedBvh8`].
+///
+/// ```
+/// use whitted::{bvh::{build_bvh8, BuildQuality}, Vec3};
+/// let tris: Vec<[Vec3; 3]> = (0..100)
+///     .map(|i| { let p = Vec3::new(i as f32, 0.0, 0.0); [p, p + Vec3::X, p + Vec3::Y] })
+///     .collect();
+/// let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
+/// assert_eq!(owned.as_bvh8().validate(tris.len()), Ok(()));
+/// assert_eq!(owned.triangle_blocks(&tris).len() * 4, owned.primitive_indices.len());
+/// ```
+pub fn build_bvh8(
+    triangles: &[[Vec3; 3]],
+    spheres: &[(Vec3, f32)],
+    quality: BuildQuality,
+) -> OwnedBvh8 {
+    build_wide_with_params(
+        triangles,
+        spheres,
+        BvhBuildParams {
+            max_prims_per_leaf: BVH4_LEAF_PRIMS,
+            ..quality.params()
+        },
+    )
+}
+
+/// The binary build of `params`, collapsed to `W` wide.
+fn build_wide_with_params<const W: usize>(
+    triangles: &[[Vec3; 3]],
+    spheres: &[(Vec3, f32)],
+    params: BvhBuildParams,
+) -> OwnedWideBvh<W> {
     let binary = build_bvh_with_params(triangles, spheres, params);
     // build_bvh's trees pass validation (ids < u32::MAX, depth bounded by its fallback).
-    OwnedBvh4::from_bvh(&binary.as_bvh()).unwrap_or_default()
+    OwnedWideBvh::from_bvh(&binary.as_bvh()).unwrap_or_default()
 }
 
 #[cfg(test)]

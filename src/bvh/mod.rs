@@ -37,8 +37,13 @@ pub use aabb::{inv_dir, ray_aabb, SLAB_FAR_SCALE};
 #[cfg(feature = "obvhs")]
 pub use build::{build_bvh, BuildQuality, OwnedBvh};
 #[cfg(feature = "obvhs")]
-pub use build4::{build_bvh4, build_bvh4_with_params, OwnedBvh4, BVH4_LEAF_PRIMS};
+pub use build4::{
+    build_bvh4, build_bvh4_with_params, build_bvh8, OwnedBvh4, OwnedBvh8, OwnedWideBvh,
+    BVH4_LEAF_PRIMS,
+};
 pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
-pub use node4::{Bvh4Node, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};
+pub use node4::{Bvh4Node, Bvh8Node, WideNode, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};
 pub use traverse::{Bvh, PRUNE_MARGIN};
-pub use traverse4::{Bvh4, Bvh4Stack, BVH4_STACK_SIZE};
+pub use traverse4::{
+    Bvh4, Bvh4Stack, Bvh8, Bvh8Stack, WideBvh, WideStack, BVH4_STACK_SIZE, BVH8_STACK_SIZE,
+};

@@ -16,30 +16,33 @@ pub const EMPTY_CHILD: u32 = u32::MAX;
 /// ```
 pub const EMPTY_SLOT: u32 = u32::MAX;
 
-/// The number of children of a [`Bvh4Node`].
+/// The number of children of a [`Bvh4Node`], and the number of slots (lanes) of a leaf block
+/// ([`Triangle4`](crate::Triangle4)) in both 4- and 8-wide BVHs.
 ///
 /// ```
 /// assert_eq!(whitted::bvh::BVH4_WIDTH, 4);
 /// ```
 pub const BVH4_WIDTH: usize = 4;
 
-/// One node of a 4-wide BVH (128 bytes, 64-byte aligned): the boxes of its four children in
-/// structure-of-arrays lanes, so that one 4-lane slab test (SSE2 on x86-64, NEON on aarch64,
-/// scalar elsewhere; the same IEEE operations everywhere) tests all four.
+/// One node of a `W`-wide BVH (`W` = 4: [`Bvh4Node`], 128 bytes; `W` = 8: [`Bvh8Node`], 256
+/// bytes; 64-byte aligned): the boxes of its `W` children in structure-of-arrays lanes, so that
+/// `W / 4` four-lane slab tests (SSE2 on x86-64, NEON on aarch64, scalar elsewhere; the same
+/// IEEE operations everywhere) test them all. Traversal supports `W` = 4 and 8.
 ///
 /// For child `i`:
 /// - `min[axis][i]`, `max[axis][i]`: its box (`axis` 0, 1, 2 = x, y, z);
 /// - `count[i] == 0`, `child[i] != EMPTY_CHILD`: an inner node, `nodes[child[i]]`;
 /// - `count[i] > 0`: a leaf over the slots `primitive_indices[child[i] .. child[i] + count[i]]`;
 /// - `count[i] == 0`, `child[i] == EMPTY_CHILD`: no child ([`EMPTY_CHILD`]); its box must be
-///   the inverted infinite box of [`Bvh4Node::EMPTY`] (`+inf` minima, `-inf` maxima), which no
+///   the inverted infinite box of [`WideNode::EMPTY`] (`+inf` minima, `-inf` maxima), which no
 ///   ray enters, so traversal needs no separate mask of used children.
 ///
 /// The root is `nodes[0]`; the scene's bounds are the union of its children's boxes.
 ///
 /// ```
-/// use whitted::bvh::{Bvh4Node, EMPTY_CHILD};
+/// use whitted::bvh::{Bvh4Node, Bvh8Node, EMPTY_CHILD};
 /// assert_eq!(core::mem::size_of::<Bvh4Node>(), 128);
+/// assert_eq!(core::mem::size_of::<Bvh8Node>(), 256);
 /// assert_eq!(core::mem::align_of::<Bvh4Node>(), 64);
 /// let n = Bvh4Node::EMPTY;
 /// assert_eq!(n.child, [EMPTY_CHILD; 4]);
@@ -47,20 +50,33 @@ pub const BVH4_WIDTH: usize = 4;
 /// ```
 #[repr(C, align(64))]
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "obvhs", derive(bytemuck::Pod, bytemuck::Zeroable))]
-pub struct Bvh4Node {
+pub struct WideNode<const W: usize> {
     /// Box minimum corners: `min[axis][child]`.
-    pub min: [[f32; 4]; 3],
+    pub min: [[f32; W]; 3],
     /// Box maximum corners: `max[axis][child]`.
-    pub max: [[f32; 4]; 3],
+    pub max: [[f32; W]; 3],
     /// Inner child: its node index. Leaf child: its first slot. Empty: [`EMPTY_CHILD`].
-    pub child: [u32; 4],
+    pub child: [u32; W],
     /// 0 for an inner or empty child, otherwise the leaf's number of slots.
-    pub count: [u32; 4],
+    pub count: [u32; W],
 }
 
-impl Default for Bvh4Node {
-    /// [`Bvh4Node::EMPTY`].
+/// The node of a 4-wide BVH ([`Bvh4`](crate::bvh::Bvh4)): [`WideNode`] with four children.
+///
+/// ```
+/// assert_eq!(whitted::bvh::Bvh4Node::EMPTY.child.len(), 4);
+/// ```
+pub type Bvh4Node = WideNode<4>;
+
+/// The node of an 8-wide BVH ([`Bvh8`](crate::bvh::Bvh8)): [`WideNode`] with eight children.
+///
+/// ```
+/// assert_eq!(whitted::bvh::Bvh8Node::EMPTY.child.len(), 8);
+/// ```
+pub type Bvh8Node = WideNode<8>;
+
+impl<const W: usize> Default for WideNode<W> {
+    /// [`WideNode::EMPTY`].
     ///
     /// ```
     /// # use whitted::bvh::Bvh4Node;
@@ -71,21 +87,21 @@ impl Default for Bvh4Node {
     }
 }
 
-impl Bvh4Node {
-    /// A node with four empty children (inverted boxes: `+inf` minima, `-inf` maxima).
+impl<const W: usize> WideNode<W> {
+    /// A node with no children (inverted boxes: `+inf` minima, `-inf` maxima).
     ///
     /// ```
     /// # use whitted::bvh::Bvh4Node;
     /// assert_eq!(Bvh4Node::EMPTY.min[0][0], f32::INFINITY);
     /// ```
     pub const EMPTY: Self = Self {
-        min: [[f32::INFINITY; 4]; 3],
-        max: [[f32::NEG_INFINITY; 4]; 3],
-        child: [EMPTY_CHILD; 4],
-        count: [0; 4],
+        min: [[f32::INFINITY; W]; 3],
+        max: [[f32::NEG_INFINITY; W]; 3],
+        child: [EMPTY_CHILD; W],
+        count: [0; W],
     };
 
-    /// True if child `i` is empty (or `i >= 4`).
+    /// True if child `i` is empty (or `i >= W`).
     ///
     /// ```
     /// # use whitted::bvh::Bvh4Node;
@@ -94,14 +110,14 @@ impl Bvh4Node {
     /// ```
     #[inline]
     pub const fn is_empty(&self, i: usize) -> bool {
-        if i >= BVH4_WIDTH {
+        if i >= W {
             return true;
         }
         self.count[i] == 0 && self.child[i] == EMPTY_CHILD
     }
 
-    /// Sets child `i` (ignored for `i >= 4`) to the box `lo..hi` with `child` and `count` as
-    /// described on [`Bvh4Node`].
+    /// Sets child `i` (ignored for `i >= W`) to the box `lo..hi` with `child` and `count` as
+    /// described on [`WideNode`].
     ///
     /// ```
     /// # use whitted::bvh::Bvh4Node;
@@ -112,7 +128,7 @@ impl Bvh4Node {
     /// ```
     #[inline]
     pub fn set_child(&mut self, i: usize, lo: [f32; 3], hi: [f32; 3], child: u32, count: u32) {
-        if i >= BVH4_WIDTH {
+        if i >= W {
             return;
         }
         for axis in 0..3 {
@@ -123,7 +139,7 @@ impl Bvh4Node {
         self.count[i] = count;
     }
 
-    /// The box of child `i` as `(min, max)` (`i >= 4`: an inverted box).
+    /// The box of child `i` as `(min, max)` (`i >= W`: an inverted box).
     ///
     /// ```
     /// # use whitted::bvh::Bvh4Node;
@@ -133,7 +149,7 @@ impl Bvh4Node {
     /// ```
     #[inline]
     pub const fn child_box(&self, i: usize) -> ([f32; 3], [f32; 3]) {
-        if i >= BVH4_WIDTH {
+        if i >= W {
             return ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
         }
         (

@@ -1,7 +1,7 @@
 use super::aabb::{inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 use super::lanes::F4;
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
-use super::node4::{Bvh4Node, EMPTY_CHILD, EMPTY_SLOT};
+use super::node4::{WideNode, EMPTY_CHILD, EMPTY_SLOT};
 use super::traverse::{far_bound, widen_max, widen_min};
 use crate::geometry::Deferred;
 use crate::{Hit, Ray, Triangle4, WatertightRay};
@@ -17,8 +17,17 @@ use crate::{Hit, Ray, Triangle4, WatertightRay};
 /// ```
 pub const BVH4_STACK_SIZE: usize = 3 * (MAX_TRAVERSAL_DEPTH + 1);
 
-/// A borrowed 4-wide BVH ([`Bvh4Node`]s and their leaf slots), as
-/// [`OwnedBvh4`](crate::bvh::OwnedBvh4) converts it once on the host from a binary BVH.
+/// The same bound for the 8-wide walk (seven pushes per visit): `7 * (MAX_TRAVERSAL_DEPTH + 1)`
+/// entries.
+///
+/// ```
+/// assert_eq!(whitted::bvh::BVH8_STACK_SIZE, 7 * (whitted::bvh::MAX_TRAVERSAL_DEPTH + 1));
+/// ```
+pub const BVH8_STACK_SIZE: usize = 7 * (MAX_TRAVERSAL_DEPTH + 1);
+
+/// A borrowed `W`-wide BVH ([`WideNode`]s and their leaf slots), as
+/// [`OwnedWideBvh`](crate::bvh::OwnedWideBvh) converts it once on the host from a binary BVH:
+/// [`Bvh4`] (`W` = 4) or [`Bvh8`] (`W` = 8).
 ///
 /// Same contract as the binary [`Bvh`](crate::bvh::Bvh): the queries hand the caller the
 /// original primitive ids stored in `primitive_indices` (slots equal to [`EMPTY_SLOT`] are
@@ -35,12 +44,33 @@ pub const BVH4_STACK_SIZE: usize = 3 * (MAX_TRAVERSAL_DEPTH + 1);
 /// assert_eq!(bvh.validate(1), Ok(()));
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct Bvh4<'a> {
+pub struct WideBvh<'a, const W: usize> {
     /// The nodes; `nodes[0]` is the root.
-    pub nodes: &'a [Bvh4Node],
+    pub nodes: &'a [WideNode<W>],
     /// Leaf slots to original primitive ids ([`EMPTY_SLOT`] for padding).
     pub primitive_indices: &'a [u32],
 }
+
+/// A borrowed 4-wide BVH: [`WideBvh`] over [`Bvh4Node`](crate::bvh::Bvh4Node)s.
+///
+/// ```
+/// let bvh = whitted::bvh::Bvh4::new(&[], &[]);
+/// assert!(bvh.nodes.is_empty());
+/// ```
+pub type Bvh4<'a> = WideBvh<'a, 4>;
+
+/// A borrowed 8-wide BVH: [`WideBvh`] over [`Bvh8Node`](crate::bvh::Bvh8Node)s, as
+/// [`OwnedBvh8`](crate::bvh::OwnedBvh8) converts it. The same queries as [`Bvh4`]: each node
+/// visit runs two 4-lane slab tests, for half the tree depth.
+///
+/// ```
+/// use whitted::bvh::{Bvh8, Bvh8Node};
+/// let mut root = Bvh8Node::EMPTY;
+/// root.set_child(6, [0.0; 3], [1.0; 3], 0, 4);
+/// let nodes = [root];
+/// assert_eq!(Bvh8::new(&nodes, &[0; 4]).validate(1), Ok(()));
+/// ```
+pub type Bvh8<'a> = WideBvh<'a, 8>;
 
 /// One entry of the traversal stack: a child reference (as in [`Bvh4Node`]) and its box
 /// entry distance.
@@ -57,21 +87,37 @@ const NO_PENDING: Pending = Pending {
     t_entry: 0.0,
 };
 
-/// The traversal stack of a [`Bvh4`] walk ([`BVH4_STACK_SIZE`] entries, 2.3 KB): make one per
-/// thread or batch and reuse it across rays ([`Bvh4::visit_leaves_with`],
-/// [`Bvh4::closest_triangle_with`], [`Bvh4::occluded_triangles_with`]), so that no ray pays
-/// for initialising it.
+/// The traversal stack of a [`WideBvh`] walk, `N` entries of 12 bytes: make one per thread or
+/// batch and reuse it across rays ([`WideBvh::visit_leaves_with`],
+/// [`WideBvh::closest_triangle_with`], [`WideBvh::occluded_triangles_with`]), so that no ray
+/// pays for initialising it. Any `N` is memory-safe (a walk that needs more entries stops with
+/// [`BvhError::StackOverflow`]); [`Bvh4Stack`] and [`Bvh8Stack`] are always enough for a
+/// validated tree of their width.
 ///
 /// ```
 /// let stack = whitted::bvh::Bvh4Stack::new();
 /// assert_eq!(core::mem::size_of_val(&stack), 12 * whitted::bvh::BVH4_STACK_SIZE);
 /// ```
 #[derive(Clone)]
-pub struct Bvh4Stack {
-    entries: [Pending; BVH4_STACK_SIZE],
+pub struct WideStack<const N: usize> {
+    entries: [Pending; N],
 }
 
-impl Bvh4Stack {
+/// The stack of a 4-wide walk ([`BVH4_STACK_SIZE`] entries, 2.3 KB).
+///
+/// ```
+/// let _ = whitted::bvh::Bvh4Stack::new();
+/// ```
+pub type Bvh4Stack = WideStack<BVH4_STACK_SIZE>;
+
+/// The stack of an 8-wide walk ([`BVH8_STACK_SIZE`] entries, 5.3 KB).
+///
+/// ```
+/// let _ = whitted::bvh::Bvh8Stack::new();
+/// ```
+pub type Bvh8Stack = WideStack<BVH8_STACK_SIZE>;
+
+impl<const N: usize> WideStack<N> {
     /// An empty stack.
     ///
     /// ```
@@ -80,13 +126,13 @@ impl Bvh4Stack {
     #[inline]
     pub const fn new() -> Self {
         Self {
-            entries: [NO_PENDING; BVH4_STACK_SIZE],
+            entries: [NO_PENDING; N],
         }
     }
 }
 
-impl Default for Bvh4Stack {
-    /// [`Bvh4Stack::new`].
+impl<const N: usize> Default for WideStack<N> {
+    /// [`WideStack::new`].
     ///
     /// ```
     /// let _ = whitted::bvh::Bvh4Stack::default();
@@ -141,44 +187,66 @@ impl SlabRay4 {
     ///
     /// The entry and exit planes are picked per axis by indexing (`min` and `max` are the two
     /// halves of the node), so no branch depends on the ray's direction.
+    ///
+    /// A `W`-wide node is tested as `W / 4` independent groups of four lanes (`W` must be a
+    /// multiple of 4, at most 32: checked at compile time).
     #[inline(always)]
-    fn test(&self, node: &Bvh4Node, t_wide: f32) -> (u32, [f32; 4]) {
+    fn test<const W: usize>(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
+        const { assert!(W % 4 == 0 && W > 0 && W <= 32) };
         let planes = [&node.min, &node.max];
-        let mut t0 = self.t_min;
-        let mut t1 = F4::splat(t_wide);
-        for axis in 0..3 {
-            let (Some(o), Some(inv), Some(&neg)) = (
-                self.origin.get(axis),
-                self.inv.get(axis),
-                self.negative.get(axis),
-            ) else {
-                continue;
-            };
-            let (entry, exit) = (planes[usize::from(neg)], planes[usize::from(!neg)]);
-            let (Some(entry), Some(exit)) = (entry.get(axis), exit.get(axis)) else {
-                continue;
-            };
-            let near = F4::load(entry).sub(*o).mul(*inv);
-            let far = F4::load(exit).sub(*o).mul(*inv);
-            t0 = near.max_or(t0);
-            t1 = far.min_or(t1);
+        let mut mask = 0u32;
+        let mut t_entry = [0.0f32; W];
+        for group in 0..W / 4 {
+            let lanes = 4 * group..4 * group + 4;
+            let mut t0 = self.t_min;
+            let mut t1 = F4::splat(t_wide);
+            for axis in 0..3 {
+                let (Some(o), Some(inv), Some(&neg)) = (
+                    self.origin.get(axis),
+                    self.inv.get(axis),
+                    self.negative.get(axis),
+                ) else {
+                    continue;
+                };
+                let (entry, exit) = (planes[usize::from(neg)], planes[usize::from(!neg)]);
+                let (Some(entry), Some(exit)) = (
+                    entry.get(axis).and_then(|p| four(p, lanes.clone())),
+                    exit.get(axis).and_then(|p| four(p, lanes.clone())),
+                ) else {
+                    continue;
+                };
+                let near = F4::load(entry).sub(*o).mul(*inv);
+                let far = F4::load(exit).sub(*o).mul(*inv);
+                t0 = near.max_or(t0);
+                t1 = far.min_or(t1);
+            }
+            let t1 = t1
+                .mul(F4::splat(SLAB_FAR_SCALE))
+                .max_or(t1.mul(F4::splat(SLAB_FAR_SCALE_NEG)));
+            mask |= t0.le_mask(t1) << (4 * group);
+            if let Some(out) = t_entry.get_mut(lanes) {
+                out.copy_from_slice(&t0.to_array());
+            }
         }
-        let t1 = t1
-            .mul(F4::splat(SLAB_FAR_SCALE))
-            .max_or(t1.mul(F4::splat(SLAB_FAR_SCALE_NEG)));
-        (t0.le_mask(t1), t0.to_array())
+        (mask, t_entry)
     }
 }
 
-impl<'a> Bvh4<'a> {
-    /// Borrows `nodes` and `primitive_indices` (no check: see [`Bvh4::validate`]).
+/// Lanes `lanes` (four of them) of a row of `W` lanes.
+#[inline(always)]
+fn four<const W: usize>(row: &[f32; W], lanes: core::ops::Range<usize>) -> Option<&[f32; 4]> {
+    row.get(lanes).and_then(|s| s.try_into().ok())
+}
+
+impl<'a, const W: usize> WideBvh<'a, W> {
+    /// Borrows `nodes` and `primitive_indices` (no check: see [`WideBvh::validate`]).
     ///
     /// ```
     /// use whitted::bvh::Bvh4;
     /// assert_eq!(Bvh4::new(&[], &[]).validate(0), Ok(()));
     /// ```
     #[inline]
-    pub const fn new(nodes: &'a [Bvh4Node], primitive_indices: &'a [u32]) -> Self {
+    pub const fn new(nodes: &'a [WideNode<W>], primitive_indices: &'a [u32]) -> Self {
         Self {
             nodes,
             primitive_indices,
@@ -216,7 +284,7 @@ impl<'a> Bvh4<'a> {
         ray: &Ray,
         on_leaf: F,
     ) -> Result<bool, BvhError> {
-        self.visit_leaves_with(&mut Bvh4Stack::new(), ray, on_leaf)
+        self.visit_leaves_with(&mut Bvh8Stack::new(), ray, on_leaf)
     }
 
     /// [`Bvh4::visit_leaves`] on a caller-owned stack (its contents on entry do not matter).
@@ -235,13 +303,13 @@ impl<'a> Bvh4<'a> {
     /// }
     /// ```
     #[inline(always)]
-    pub fn visit_leaves_with<F: FnMut(u32, u32, &mut f32) -> bool>(
+    pub fn visit_leaves_with<const N: usize, F: FnMut(u32, u32, &mut f32) -> bool>(
         &self,
-        stack: &mut Bvh4Stack,
+        stack: &mut WideStack<N>,
         ray: &Ray,
         mut on_leaf: F,
     ) -> Result<bool, BvhError> {
-        self.walk::<true, _>(stack, ray, |first, count, t_max| {
+        self.walk::<true, N, _>(stack, ray, |first, count, t_max| {
             Ok(on_leaf(first, count, t_max))
         })
     }
@@ -253,10 +321,11 @@ impl<'a> Bvh4<'a> {
     #[inline(always)]
     pub(crate) fn walk<
         const ORDERED: bool,
+        const N: usize,
         F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
     >(
         &self,
-        stack: &mut Bvh4Stack,
+        stack: &mut WideStack<N>,
         ray: &Ray,
         mut on_leaf: F,
     ) -> Result<bool, BvhError> {
@@ -336,7 +405,7 @@ impl<'a> Bvh4<'a> {
                     }
                     // The hit children, sorted by entry distance (insertion sort of <= 4;
                     // strict comparison keeps lower child indices first on ties).
-                    let mut sorted = [at(first); 4];
+                    let mut sorted = [at(first); W];
                     let mut n = 1usize;
                     let mut more = rest;
                     while more != 0 {
@@ -422,21 +491,25 @@ impl<'a> Bvh4<'a> {
         let mut best: Option<(u32, Hit)> = None;
         let mut probe = *ray;
         let t_min = ray.t_min;
-        self.walk::<true, _>(&mut Bvh4Stack::new(), ray, |first, count, t_max| {
-            for &prim in self.leaf_slots(first, count)? {
-                if prim == EMPTY_SLOT {
-                    continue;
-                }
-                probe.t_max = *t_max;
-                if let Some(hit) = intersect(prim, &probe) {
-                    if hit.t > t_min && hit.t < *t_max {
-                        *t_max = hit.t;
-                        best = Some((prim, hit));
+        self.walk::<true, BVH8_STACK_SIZE, _>(
+            &mut Bvh8Stack::new(),
+            ray,
+            |first, count, t_max| {
+                for &prim in self.leaf_slots(first, count)? {
+                    if prim == EMPTY_SLOT {
+                        continue;
+                    }
+                    probe.t_max = *t_max;
+                    if let Some(hit) = intersect(prim, &probe) {
+                        if hit.t > t_min && hit.t < *t_max {
+                            *t_max = hit.t;
+                            best = Some((prim, hit));
+                        }
                     }
                 }
-            }
-            Ok(false)
-        })?;
+                Ok(false)
+            },
+        )?;
         Ok(best)
     }
 
@@ -456,7 +529,7 @@ impl<'a> Bvh4<'a> {
         ray: &Ray,
         mut visit: F,
     ) -> Result<bool, BvhError> {
-        self.walk::<false, _>(&mut Bvh4Stack::new(), ray, |first, count, _| {
+        self.walk::<false, BVH8_STACK_SIZE, _>(&mut Bvh8Stack::new(), ray, |first, count, _| {
             let slots = self.leaf_slots(first, count)?;
             Ok(slots.iter().any(|&p| p != EMPTY_SLOT && visit(p)))
         })
@@ -501,7 +574,7 @@ impl<'a> Bvh4<'a> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
-        self.closest_triangle_with(&mut Bvh4Stack::new(), ray, blocks)
+        self.closest_triangle_with(&mut Bvh8Stack::new(), ray, blocks)
     }
 
     /// [`Bvh4::closest_triangle`] on a caller-owned stack, reused across rays.
@@ -516,9 +589,9 @@ impl<'a> Bvh4<'a> {
     /// let hit = owned.as_bvh4().closest_triangle_with(&mut stack, &ray, &blocks).unwrap();
     /// assert_eq!(hit.map(|(id, h)| (id, h.t)), Some((0, 2.0)));
     /// ```
-    pub fn closest_triangle_with(
+    pub fn closest_triangle_with<const N: usize>(
         &self,
-        stack: &mut Bvh4Stack,
+        stack: &mut WideStack<N>,
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
@@ -527,7 +600,7 @@ impl<'a> Bvh4<'a> {
         // The nearest candidate so far, its normal and point not yet computed (one per query).
         let mut best: Option<(&Triangle4, Deferred)> = None;
         let mut probe = *ray;
-        self.walk::<true, _>(stack, ray, |first, count, t_max| {
+        self.walk::<true, N, _>(stack, ray, |first, count, t_max| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
             let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             for block in leaf {
@@ -557,16 +630,16 @@ impl<'a> Bvh4<'a> {
     /// [`Bvh4::closest_triangle_with`] finishing every candidate at once
     /// ([`Triangle4::closest`]): the rare path when the deferred winner is rejected.
     #[cold]
-    pub(crate) fn closest_triangle_exact(
+    pub(crate) fn closest_triangle_exact<const N: usize>(
         &self,
-        stack: &mut Bvh4Stack,
+        stack: &mut WideStack<N>,
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
         let pre = WatertightRay::new(ray);
         let mut best: Option<(u32, Hit)> = None;
         let mut probe = *ray;
-        self.walk::<true, _>(stack, ray, |first, count, t_max| {
+        self.walk::<true, N, _>(stack, ray, |first, count, t_max| {
             for block in Self::leaf_blocks(first, count, blocks)? {
                 probe.t_max = *t_max;
                 if let Some((lane, hit)) = block.closest(&pre, &probe) {
@@ -594,7 +667,7 @@ impl<'a> Bvh4<'a> {
     /// assert_eq!(bvh.occluded_triangles(&Ray::segment(o, -Vec3::Z, 0.0, 1.5), &blocks), Ok(false));
     /// ```
     pub fn occluded_triangles(&self, ray: &Ray, blocks: &[Triangle4]) -> Result<bool, BvhError> {
-        self.occluded_triangles_with(&mut Bvh4Stack::new(), ray, blocks)
+        self.occluded_triangles_with(&mut Bvh8Stack::new(), ray, blocks)
     }
 
     /// [`Bvh4::occluded_triangles`] on a caller-owned stack, reused across rays.
@@ -608,14 +681,14 @@ impl<'a> Bvh4<'a> {
     /// let ray = Ray::segment(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z, 0.0, 3.0);
     /// assert_eq!(owned.as_bvh4().occluded_triangles_with(&mut stack, &ray, &blocks), Ok(true));
     /// ```
-    pub fn occluded_triangles_with(
+    pub fn occluded_triangles_with<const N: usize>(
         &self,
-        stack: &mut Bvh4Stack,
+        stack: &mut WideStack<N>,
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<bool, BvhError> {
         let mut pre: Option<WatertightRay> = None;
-        self.walk::<false, _>(stack, ray, |first, count, _| {
+        self.walk::<false, N, _>(stack, ray, |first, count, _| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
             let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             Ok(leaf.iter().any(|b| b.any(pre, ray)))
@@ -627,7 +700,7 @@ impl<'a> Bvh4<'a> {
 mod tests {
     use super::*;
     use crate::bvh::aabb::special_values;
-    use crate::bvh::ray_aabb;
+    use crate::bvh::{ray_aabb, Bvh4Node, Bvh8Node};
     use glam::Vec3;
 
     /// Calls `validate` and the block queries on opaque (black-boxed) input, so that the
@@ -718,8 +791,9 @@ mod tests {
         );
     }
 
-    /// Each lane of the 4-wide box test decides as `ray_aabb` does and returns its entry
-    /// distance bits, on every combination of special values (±0, ±inf, NaN, huge, tiny).
+    /// Each lane of the 4- and 8-wide box tests decides as `ray_aabb` does and returns its
+    /// entry distance bits, on every combination of special values (±0, ±inf, NaN, huge,
+    /// tiny).
     #[test]
     fn slab_ray4_matches_ray_aabb_bit_for_bit() {
         let mut pick = special_values(0x9e37_79b9_7f4a_7c15u64);
@@ -735,14 +809,19 @@ mod tests {
             if t_max.is_nan() {
                 continue; // traversal's t_max is never NaN (the ray's is not, hits are not)
             }
-            let mut node = Bvh4Node::EMPTY;
-            let mut boxes = [(Vec3::ZERO, Vec3::ZERO); 4];
+            let (mut node, mut node8) = (Bvh4Node::EMPTY, Bvh8Node::EMPTY);
+            let mut boxes = [(Vec3::ZERO, Vec3::ZERO); 8];
             for (i, b) in boxes.iter_mut().enumerate() {
                 *b = (v(&mut pick), v(&mut pick));
                 node.set_child(i, b.0.to_array(), b.1.to_array(), 0, 1);
+                node8.set_child(i, b.0.to_array(), b.1.to_array(), 0, 1);
             }
             let slab = SlabRay4::new(&ray);
-            let (mask, t0) = slab.test(&node, widen_max(t_max));
+            let (mask4, t4) = slab.test(&node, widen_max(t_max));
+            let (mask, t0) = slab.test(&node8, widen_max(t_max));
+            // The 4-wide node holds the first four boxes: the same lanes, the same bits.
+            assert_eq!(mask4, mask & 0xf);
+            assert_eq!(t4.map(f32::to_bits), [0, 1, 2, 3].map(|i| t0[i].to_bits()));
             for (i, &(lo, hi)) in boxes.iter().enumerate() {
                 let expected = ray_aabb(
                     origin,
@@ -762,6 +841,6 @@ mod tests {
                 hits += expected.is_some() as usize;
             }
         }
-        assert!(compared > 40_000 && hits > 1_000, "{compared} {hits}");
+        assert!(compared > 80_000 && hits > 2_000, "{compared} {hits}");
     }
 }

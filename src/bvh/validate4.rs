@@ -1,6 +1,6 @@
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
-use super::node4::{Bvh4Node, BVH4_WIDTH, EMPTY_SLOT};
-use super::traverse4::{Bvh4, BVH4_STACK_SIZE};
+use super::node4::{WideNode, EMPTY_SLOT};
+use super::traverse4::{WideBvh, BVH8_STACK_SIZE};
 
 /// True if the box `(lo, hi)` lies inside `(plo, phi)` (NaN compares as inside; NaN boxes
 /// are reported on their own).
@@ -30,8 +30,8 @@ struct Pending {
     depth: u8,
 }
 
-impl Bvh4<'_> {
-    /// One-pass, allocation-free structural check of a 4-wide BVH, in depth-first order
+impl<const W: usize> WideBvh<'_, W> {
+    /// One-pass, allocation-free structural check of a `W`-wide BVH (`W` <= 8), in depth-first order
     /// (the first problem found is returned), with the binary
     /// [`Bvh::validate`](crate::bvh::Bvh::validate)'s errors:
     ///
@@ -48,7 +48,7 @@ impl Bvh4<'_> {
     ///   of a node inside the box its parent gives that node ([`BvhError::BoxNotNested`]).
     ///
     /// - every empty child ([`EMPTY_CHILD`](crate::bvh::EMPTY_CHILD)) has the inverted
-    ///   infinite box of [`Bvh4Node::EMPTY`] ([`BvhError::ChildOutOfRange`] otherwise: traversal
+    ///   infinite box of [`WideNode::EMPTY`] ([`BvhError::ChildOutOfRange`] otherwise: traversal
     ///   would enter it and find no node there).
     ///
     /// An empty `nodes` is an empty scene: `Ok`.
@@ -69,12 +69,14 @@ impl Bvh4<'_> {
         if self.nodes.is_empty() {
             return Ok(());
         }
+        // Every popped node pushes at most W <= 8 children; the pending ones are siblings of
+        // the nodes on the current path (more than that is reported as StackOverflow).
         let mut stack = [Pending {
             node: 0,
             parent: 0,
             slot: u8::MAX,
             depth: 0,
-        }; BVH4_STACK_SIZE + BVH4_WIDTH];
+        }; BVH8_STACK_SIZE + 8];
         let mut len = 1usize;
         let mut path = [0u32; MAX_TRAVERSAL_DEPTH + 1];
         let mut visits = 0usize;
@@ -106,12 +108,12 @@ impl Bvh4<'_> {
                 s => self
                     .nodes
                     .get(p.parent as usize)
-                    .map(|parent: &Bvh4Node| parent.child_box(s as usize)),
+                    .map(|parent: &WideNode<W>| parent.child_box(s as usize)),
             };
-            for i in 0..BVH4_WIDTH {
+            for i in 0..W {
                 if node.is_empty(i) {
                     // Traversal tests every box; an empty child must be one no ray enters.
-                    if node.child_box(i) != Bvh4Node::EMPTY.child_box(0) {
+                    if node.child_box(i) != WideNode::<W>::EMPTY.child_box(0) {
                         return Err(BvhError::ChildOutOfRange);
                     }
                     continue;
