@@ -1,7 +1,7 @@
 //! Scene queries: the nearest surface along a ray, and what a shadow ray lets through.
 
 use super::{PreparedScene, Scene, SceneBvh4, TraceError, TraceOptions};
-use crate::bvh::{Bvh4Stack, BvhError, BVH4_WIDTH, EMPTY_SLOT};
+use crate::bvh::{Bvh4Stack, BvhError, BVH4_STACK_SIZE, BVH4_WIDTH, EMPTY_SLOT};
 use crate::{
     optics, ray_plane, ray_triangle, ray_triangle_fast, ray_triangle_pre, Hit, Ray, Triangle4,
     TriangleTest, Vec3, WatertightRay,
@@ -154,34 +154,35 @@ fn closest4(
     let prims = Primitives::new(s, opts, ray);
     let mut best: Option<(u32, Hit)> = None;
     let mut probe = *ray;
-    b4.bvh.walk::<true, _>(stack, ray, |first, count, t_max| {
-        let (slots, blocks) = leaf4(b4, first, count)?;
-        match &prims.pre {
-            // Triangles and spheres: each block's triangles at once, then its spheres.
-            Some(pre) => {
-                for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
-                    probe.t_max = *t_max;
-                    if let Some((lane, hit)) = block.closest(pre, &probe) {
-                        *t_max = hit.t;
-                        best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
+    b4.bvh
+        .walk::<true, BVH4_STACK_SIZE, _>(stack, ray, |first, count, t_max| {
+            let (slots, blocks) = leaf4(b4, first, count)?;
+            match &prims.pre {
+                // Triangles and spheres: each block's triangles at once, then its spheres.
+                Some(pre) => {
+                    for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
+                        probe.t_max = *t_max;
+                        if let Some((lane, hit)) = block.closest(pre, &probe) {
+                            *t_max = hit.t;
+                            best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
+                        }
+                        for &id in ids {
+                            if is_sphere(s, id) {
+                                closest_slot(&prims, id, &mut probe, t_max, &mut best);
+                            }
+                        }
                     }
-                    for &id in ids {
-                        if is_sphere(s, id) {
+                }
+                None => {
+                    for &id in slots {
+                        if id != EMPTY_SLOT {
                             closest_slot(&prims, id, &mut probe, t_max, &mut best);
                         }
                     }
                 }
             }
-            None => {
-                for &id in slots {
-                    if id != EMPTY_SLOT {
-                        closest_slot(&prims, id, &mut probe, t_max, &mut best);
-                    }
-                }
-            }
-        }
-        Ok(false)
-    })?;
+            Ok(false)
+        })?;
     Ok(best)
 }
 
@@ -199,23 +200,26 @@ fn occluded4(
             .occluded_triangles_with(stack, ray, b4.triangle_blocks);
     }
     let prims = Primitives::new(s, opts, ray);
-    b4.bvh.walk::<true, _>(stack, ray, |first, count, _| {
-        let (slots, blocks) = leaf4(b4, first, count)?;
-        Ok(match &prims.pre {
-            Some(pre) => blocks
-                .iter()
-                .zip(slots.chunks_exact(BVH4_WIDTH))
-                .any(|(block, ids)| {
-                    block.any(pre, ray)
-                        || ids
-                            .iter()
-                            .any(|&id| is_sphere(s, id) && prims.hit(id, ray).is_some())
-                }),
-            None => slots
-                .iter()
-                .any(|&id| id != EMPTY_SLOT && prims.hit(id, ray).is_some()),
+    b4.bvh
+        .walk::<true, BVH4_STACK_SIZE, _>(stack, ray, |first, count, _| {
+            let (slots, blocks) = leaf4(b4, first, count)?;
+            Ok(match &prims.pre {
+                Some(pre) => {
+                    blocks
+                        .iter()
+                        .zip(slots.chunks_exact(BVH4_WIDTH))
+                        .any(|(block, ids)| {
+                            block.any(pre, ray)
+                                || ids
+                                    .iter()
+                                    .any(|&id| is_sphere(s, id) && prims.hit(id, ray).is_some())
+                        })
+                }
+                None => slots
+                    .iter()
+                    .any(|&id| id != EMPTY_SLOT && prims.hit(id, ray).is_some()),
+            })
         })
-    })
 }
 
 /// Visits every BVH primitive slot a 4-wide walk reaches along `ray` with `visit(id)` until it
@@ -230,21 +234,22 @@ fn any_slot4(
     stack: &mut Bvh4Stack,
     mut visit: impl FnMut(u32) -> bool,
 ) -> Result<bool, BvhError> {
-    b4.bvh.walk::<true, _>(stack, ray, |first, count, _| {
-        let (slots, blocks) = leaf4(b4, first, count)?;
-        for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
-            if let Some(pre) = pre {
-                let spheres = !s.spheres.is_empty() && ids.iter().any(|&id| is_sphere(s, id));
-                if !spheres && !block.any(pre, ray) {
-                    continue;
+    b4.bvh
+        .walk::<true, BVH4_STACK_SIZE, _>(stack, ray, |first, count, _| {
+            let (slots, blocks) = leaf4(b4, first, count)?;
+            for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
+                if let Some(pre) = pre {
+                    let spheres = !s.spheres.is_empty() && ids.iter().any(|&id| is_sphere(s, id));
+                    if !spheres && !block.any(pre, ray) {
+                        continue;
+                    }
+                }
+                if ids.iter().any(|&id| id != EMPTY_SLOT && visit(id)) {
+                    return Ok(true);
                 }
             }
-            if ids.iter().any(|&id| id != EMPTY_SLOT && visit(id)) {
-                return Ok(true);
-            }
-        }
-        Ok(false)
-    })
+            Ok(false)
+        })
 }
 
 /// Material index of BVH primitive `id` (validated by `prepare`).
