@@ -37,9 +37,10 @@ pub trait Contender: Sync {
     fn thread_setup(&self) {}
 }
 
-/// whitted's `W`-wide BVH (`Bvh4` or `Bvh8`, converted once from obvhs's `Bvh2`) with its
+/// whitted's `W`-wide BVH (`Bvh8`: contender `whitted`, the kernel's fast path; `Bvh4`:
+/// `whitted-bvh4`, the trace's wide path), converted once from obvhs's `Bvh2`, with its
 /// triangles in `Triangle4` blocks, four watertight tests at a time (`closest_triangle`,
-/// `occluded_triangles`): the kernel's fast path.
+/// `occluded_triangles`).
 pub struct WhittedWide<'a, const W: usize> {
     pub bvh: WideBvh<'a, W>,
     pub blocks: &'a [Triangle4],
@@ -48,9 +49,9 @@ pub struct WhittedWide<'a, const W: usize> {
 impl<const W: usize> Contender for WhittedWide<'_, W> {
     fn name(&self) -> &'static str {
         if W == 8 {
-            "whitted-bvh8"
-        } else {
             "whitted"
+        } else {
+            "whitted-bvh4"
         }
     }
 

@@ -280,8 +280,8 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     let cw_build = start.elapsed();
 
     let start = Instant::now();
-    // whitted's own 4-wide BVH: obvhs PLOC (same preset, binary leaves of at most 4), then
-    // the host-side collapse; the time counts both.
+    // whitted's own 8- and 4-wide BVHs: obvhs PLOC (same preset, binary leaves of at most 4),
+    // then the host-side collapse; the time counts both.
     let owned4 = build_bvh4(&triangles, &[], BuildQuality::Medium);
     let blocks = owned4.triangle_blocks(&triangles);
     let build4 = start.elapsed();
@@ -323,18 +323,18 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     println!("| contender | BVH | build (ms) | BVH bytes / triangle |");
     println!("|---|---|---:|---:|");
     println!(
-        "| whitted | whitted Bvh4 ({} nodes, {:.0} % of block lanes used) from obvhs PLOC medium_build with leaves <= 4, Triangle4 blocks (copies of the vertices) | {:.1} | {:.1} |",
-        owned4.nodes.len(),
-        100.0 * owned4.lane_fill(),
-        build4.as_secs_f64() * 1e3,
-        per_tri(bvh4_bytes)
-    );
-    println!(
-        "| whitted-bvh8 | whitted Bvh8 ({} nodes, {:.0} % of block lanes used), the same binary build collapsed to 8 wide, Triangle4 blocks | {:.1} | {:.1} |",
+        "| whitted | whitted Bvh8 ({} nodes, {:.0} % of block lanes used) from obvhs PLOC medium_build with leaves <= 4, Triangle4 blocks (copies of the vertices) | {:.1} | {:.1} |",
         owned8.nodes.len(),
         100.0 * owned8.lane_fill(),
         build8.as_secs_f64() * 1e3,
         per_tri(owned8.memory_bytes())
+    );
+    println!(
+        "| whitted-bvh4 | whitted Bvh4 ({} nodes, {:.0} % of block lanes used), the same binary build collapsed to 4 wide, Triangle4 blocks | {:.1} | {:.1} |",
+        owned4.nodes.len(),
+        100.0 * owned4.lane_fill(),
+        build4.as_secs_f64() * 1e3,
+        per_tri(bvh4_bytes)
     );
     println!(
         "| whitted-bvh2, obvhs-bvh2 | obvhs Bvh2 (PLOC medium_build, leaves <= 8), one build shared | {:.1} | {:.1} |",
@@ -360,7 +360,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         per_tri(embree.commit_bytes)
     );
 
-    let mut contenders: Vec<&dyn Contender> = vec![&whitted4, &whitted8];
+    let mut contenders: Vec<&dyn Contender> = vec![&whitted8, &whitted4];
     if args.with_bvh2 {
         contenders.push(&whitted);
     }
