@@ -34,7 +34,7 @@ struct Args {
     /// camera target "x,y,z"
     #[argh(option)]
     target: Option<String>,
-    /// trace the binary BVH only (default: the 4-wide BVH, triangles tested four at a time)
+    /// trace the binary BVH only (default: the 8-wide BVH, triangles tested four at a time)
     #[argh(switch)]
     binary: bool,
 }
@@ -119,7 +119,7 @@ fn main() {
         "BVH built in {:.2} s ({})",
         t1.elapsed().as_secs_f64(),
         if s.wide_bvh {
-            "binary and 4-wide"
+            "binary and 8-wide"
         } else {
             "binary"
         }

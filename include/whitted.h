@@ -49,7 +49,7 @@
 
 /**
  * An owned BVH built by `wt_bvh_build`: the binary BVH (read its arrays with `wt_bvh_view`
- * for `WtScene::bvh_nodes` / `bvh_primitive_indices`) and the 4-wide BVH converted from it
+ * for `WtScene::bvh_nodes` / `bvh_primitive_indices`) and the 8-wide BVH converted from it
  * with its triangle blocks (pass the handle itself as `WtScene::wide_bvh`). Free it with
  * `wt_bvh_free`. Opaque to C. Without the `obvhs` feature no handle can be made.
  *
@@ -543,7 +543,7 @@ typedef struct WtScene {
     size_t bvh_primitive_index_count;
     /**
      * An optional handle from `wt_bvh_build` over this scene's triangles and spheres whose
-     * 4-wide BVH the trace walks instead of the binary one (triangles tested four at a time,
+     * 8-wide BVH the trace walks instead of the binary one (triangles tested four at a time,
      * the same nearest hits). NULL: the binary BVH above, as before. It is borrowed like the
      * arrays (keep it alive while the prepared scene is used); `wt_scene_prepare` checks it
      * against the triangles (a `WT_STATUS_BVH_*` code for a handle built over other ones).
@@ -1139,8 +1139,8 @@ WtStatus wt_bvh_validate(const struct WtBvhNode *nodes,
  * primitive ids `0 .. triangle_count` for the triangles then `triangle_count ..` for the
  * spheres (as `WtScene` expects); primitives the intersectors can never hit (non-finite,
  * `radius <= 0`) are left out. The same call as the Rust `build_scene_bvh`, so the same
- * nodes. The handle also holds the 4-wide BVH converted from that one and its triangle
- * blocks (as the Rust `OwnedScene::build` with `wide_bvh`: the same 4-wide nodes), built
+ * nodes. The handle also holds the 8-wide BVH converted from that one and its triangle
+ * blocks (as the Rust `OwnedScene::build` with `wide_bvh`: the same 8-wide nodes), built
  * for every scene and traced when the handle is passed as `WtScene::wide_bvh`. On
  * `WT_STATUS_OK`, `*out` holds a new handle (free it with `wt_bvh_free`); otherwise
  * `*out` is untouched. `WT_STATUS_INVALID_PARAMETER` for an unknown `quality`.
@@ -1159,7 +1159,7 @@ WtStatus wt_bvh_validate(const struct WtBvhNode *nodes,
  * assert_eq!(unsafe { wt_bvh_view(bvh, &mut nodes, &mut n, &mut ids, &mut m) }, WT_STATUS_OK);
  * assert_eq!((n, m), (1, 1)); // one sphere: a root leaf
  * assert_eq!(unsafe { wt_bvh_validate(nodes, n, ids, m, 1) }, WT_STATUS_OK);
- * // Trace its 4-wide BVH: the sphere straight ahead is hit (its material is black).
+ * // Trace its 8-wide BVH: the sphere straight ahead is hit (its material is black).
  * let (materials, sphere_materials) = ([wt_material_diffuse(WtVec3::default())], [0u32]);
  * let mut s = wt_scene_empty();
  * (s.bvh_nodes, s.bvh_node_count, s.bvh_primitive_indices, s.bvh_primitive_index_count) =
@@ -1564,7 +1564,7 @@ struct WtScene wt_scene_empty(void);
  * Validates `*scene` once (counts, pointers, BVH, material indices, enum fields and
  * parameters), derives its features and fills `*out`, which `wt_trace` and `wt_render_rows`
  * then take. Costs one pass over the BVH and the material indices (and, with
- * `WtScene::wide_bvh`, one over the 4-wide BVH and its triangle blocks, checked against the
+ * `WtScene::wide_bvh`, one over the 8-wide BVH and its triangle blocks, checked against the
  * triangles). The scene's arrays are borrowed, not copied: they must stay alive and unchanged
  * while `*out` is used.
  *

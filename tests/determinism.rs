@@ -5,7 +5,8 @@
 //! proves that no FMA contraction and no instruction-set-dependent math leaks into results.
 //! When a deliberate change alters results, print the new digest with
 //! `WHITTED_PRINT_DIGEST=1 cargo test --test determinism -- --nocapture` and update `GOLDEN`
-//! (`GOLDEN_WIDE` for the 4-wide BVH and the 4-lane triangle test).
+//! (`GOLDEN_WIDE` for the 4-wide BVH and the 4-lane triangle test, `GOLDEN_WIDE8` for the
+//! 8-wide BVH).
 
 mod common;
 
@@ -132,10 +133,13 @@ fn golden_digest_is_stable() {
 /// The digest of [`wide_digest`]: the 4-wide BVH and the 4-lane triangle test.
 const GOLDEN_WIDE: u64 = 0x150b_789c_2b50_53c4;
 
+/// The digest of [`wide_digest`]'s 8-wide BVH queries.
+const GOLDEN_WIDE8: u64 = 0xc0c7_8739_aeed_a34e;
+
 /// `Triangle4::closest` / `any` on random blocks (extreme values included) and the 4-wide
 /// BVH's block queries over a random soup: the SIMD paths (SSE2, AVX encodings, NEON, scalar)
 /// must give the same bits everywhere, like the scalar kernel above.
-fn wide_digest() -> (u64, u64) {
+fn wide_digest() -> (u64, u64, u64) {
     let mut d = Digest(FnvHasher::default(), 0);
     let mut r = common::rng(0x5eed_0004);
     for i in 0..20_000 {
@@ -176,12 +180,35 @@ fn wide_digest() -> (u64, u64) {
         .collect();
     let owned = whitted::bvh::build_bvh4(&soup, &[], whitted::bvh::BuildQuality::Medium);
     let blocks = owned.triangle_blocks(&soup);
-    let bvh = owned.as_bvh4();
     let mut stack = whitted::bvh::Bvh4Stack::new();
+    block_queries(&mut d, owned.as_bvh4(), &blocks, &mut stack, &mut r);
+    // The 8-wide BVH of the same soup, on rays of their own: its digest joins the words.
+    let owned = whitted::bvh::build_bvh8(&soup, &[], whitted::bvh::BuildQuality::Medium);
+    let blocks = owned.triangle_blocks(&soup);
+    let mut stack = whitted::bvh::Bvh8Stack::new();
+    let mut d8 = Digest(FnvHasher::default(), 0);
+    block_queries(
+        &mut d8,
+        owned.as_bvh8(),
+        &blocks,
+        &mut stack,
+        &mut common::rng(0x5eed_0008),
+    );
+    (d.0.finish(), d.1 + d8.1, d8.0.finish())
+}
+
+/// 20k closest-triangle and occlusion queries through a wide BVH over `blocks`.
+fn block_queries<const W: usize, const N: usize>(
+    d: &mut Digest,
+    bvh: whitted::bvh::WideBvh<'_, W>,
+    blocks: &[Triangle4],
+    stack: &mut whitted::bvh::WideStack<N>,
+    r: &mut common::Rng,
+) {
     for _ in 0..20_000 {
-        let o = common::unit(&mut r) * 5.0;
-        let ray = Ray::new(o, common::unit(&mut r) * 2.0 - o);
-        match bvh.closest_triangle_with(&mut stack, &ray, &blocks) {
+        let o = common::unit(r) * 5.0;
+        let ray = Ray::new(o, common::unit(r) * 2.0 - o);
+        match bvh.closest_triangle_with(stack, &ray, blocks) {
             Ok(Some((id, h))) => {
                 d.0.write_u32(id);
                 d.hit(Some(h));
@@ -190,20 +217,23 @@ fn wide_digest() -> (u64, u64) {
             Err(_) => d.0.write_u8(2),
         }
         let seg = Ray::segment(ray.origin, ray.dir, 0.0, 2.0);
-        d.0.write_u8((bvh.occluded_triangles_with(&mut stack, &seg, &blocks) == Ok(true)) as u8);
+        d.0.write_u8((bvh.occluded_triangles_with(stack, &seg, blocks) == Ok(true)) as u8);
     }
-    (d.0.finish(), d.1)
 }
 
 #[test]
 fn golden_wide_digest_is_stable() {
-    let (got, words) = wide_digest();
+    let (got, words, got8) = wide_digest();
     if std::env::var_os("WHITTED_PRINT_DIGEST").is_some() {
-        println!("wide digest = {got:#018x} over {words} words");
+        println!("wide digest = {got:#018x}, 8-wide {got8:#018x}, over {words} words");
     }
     assert!(words > 200_000, "the input set shrank: {words} words");
     assert_eq!(
         got, GOLDEN_WIDE,
         "wide digest {got:#018x} differs from GOLDEN_WIDE {GOLDEN_WIDE:#018x}"
+    );
+    assert_eq!(
+        got8, GOLDEN_WIDE8,
+        "8-wide digest {got8:#018x} differs from GOLDEN_WIDE8 {GOLDEN_WIDE8:#018x}"
     );
 }

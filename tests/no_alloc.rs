@@ -133,13 +133,21 @@ fn the_counter_counts() {
 }
 
 #[test]
-fn the_4wide_bvh_never_allocates() {
-    // The renderer on the 4-wide BVH (its traversal stack is made lazily, on the stack), and
-    // the block queries themselves.
+fn the_wide_bvhs_never_allocate() {
+    // The renderer on the 8-wide BVH (OwnedScene's) and on a 4-wide one (its traversal stacks
+    // are made lazily, on the stack), and the block queries of both.
     let mut demo = whitted::scenes::whitted_1980(40, 30);
     demo.scene.wide_bvh = true;
     demo.scene.build();
-    assert!(demo.scene.scene().bvh4.is_some());
+    assert!(demo.scene.scene().bvh8.is_some());
+    let owned4 = whitted::bvh::OwnedBvh4::from_bvh(&demo.scene.bvh().unwrap().as_bvh()).unwrap();
+    let corners: Vec<[Vec3; 3]> = demo
+        .scene
+        .triangles
+        .iter()
+        .map(|t| [t.a, t.b, t.c])
+        .collect();
+    let blocks4 = owned4.triangle_blocks(&corners);
     let tris: Vec<[Vec3; 3]> = (0..64)
         .map(|i| {
             let z = -1.0 - i as f32 * 0.1;
@@ -152,18 +160,35 @@ fn the_4wide_bvh_never_allocates() {
         .collect();
     let owned = whitted::bvh::build_bvh4(&tris, &[], whitted::bvh::BuildQuality::Medium);
     let blocks = owned.triangle_blocks(&tris);
+    let owned8 = whitted::bvh::build_bvh8(&tris, &[], whitted::bvh::BuildQuality::Medium);
+    let blocks8 = owned8.triangle_blocks(&tris);
     let mut rgb = vec![0.0f32; 3 * 40 * 30];
     let mut stats = whitted::trace::TraceStats::default();
+    let mut stats4 = whitted::trace::TraceStats::default();
     let before = allocations();
     let ps = demo.scene.scene().prepare().unwrap();
     render_40x30(&ps, &demo, &mut rgb, &mut stats);
-    let bvh = owned.as_bvh4();
+    let scene4 = whitted::trace::Scene {
+        bvh8: None,
+        bvh4: Some(whitted::trace::SceneBvh4 {
+            bvh: owned4.as_bvh4(),
+            triangle_blocks: &blocks4,
+        }),
+        ..demo.scene.scene()
+    };
+    let ps4 = scene4.prepare().unwrap();
+    render_40x30(&ps4, &demo, &mut rgb, &mut stats4);
     let ray = whitted::Ray::new(Vec3::ZERO, -Vec3::Z);
+    let (bvh, bvh8) = (owned.as_bvh4(), owned8.as_bvh8());
     let hit = bvh.closest_triangle(&ray, &blocks).unwrap();
-    let blocked = bvh.occluded_triangles(&ray, &blocks).unwrap();
-    let validated = bvh.validate(tris.len());
+    let hit8 = bvh8.closest_triangle(&ray, &blocks8).unwrap();
+    let blocked = bvh.occluded_triangles(&ray, &blocks).unwrap()
+        && bvh8.occluded_triangles(&ray, &blocks8).unwrap();
+    let validated = bvh.validate(tris.len()).and(bvh8.validate(tris.len()));
     let after = allocations();
     assert_eq!(hit.map(|(id, h)| (id, h.t)), Some((0, 1.0)));
+    assert_eq!(hit8.map(|(id, h)| (id, h.t)), Some((0, 1.0)));
     assert!(blocked && validated.is_ok() && stats.transmission_rays > 0);
+    assert_eq!(stats, stats4);
     assert_eq!(after - before, 0, "allocated {} times", after - before);
 }

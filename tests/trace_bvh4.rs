@@ -1,6 +1,7 @@
-//! The trace through the 4-wide BVH (`Scene::bvh4`: `Bvh4` + `Triangle4` blocks) against the
-//! trace through the binary BVH: the same scenes rendered both ways, compared bit for bit per
-//! pixel and ray count by ray count; and malformed 4-wide BVHs rejected by `prepare`.
+//! The trace through the wide BVHs (`Scene::bvh8` and `Scene::bvh4`: `Bvh8` / `Bvh4` +
+//! `Triangle4` blocks) against the trace through the binary BVH: the same scenes rendered the
+//! three ways, compared bit for bit per pixel and ray count by ray count; and malformed
+//! 4-wide BVHs rejected by `prepare`.
 
 mod common;
 
@@ -28,11 +29,12 @@ struct Comparison {
     wide: TraceStats,
 }
 
-/// Renders `scene` with the binary BVH only and with the 4-wide one too (both built from the
-/// same binary tree by `OwnedScene::build`) and compares the images.
+/// Renders `scene` with the binary BVH only, with the 8-wide one (`OwnedScene::build` with
+/// `wide_bvh`) and with the 4-wide one (`Scene::bvh4`), all converted from the same binary
+/// tree, and compares both wide images with the binary one: the larger difference of the two.
 fn compare(mut scene: OwnedScene, camera: &Camera, opts: &TraceOptions) -> Comparison {
-    let render = |s: &OwnedScene| {
-        let ps = s.scene().prepare().expect("valid scene");
+    let render = |s: Scene<'_>| {
+        let ps = s.prepare().expect("valid scene");
         let mut rgb = vec![0.0f32; (3 * W * H) as usize];
         let mut stats = TraceStats::default();
         render_rows(&ps, camera, opts, W, H, 0, H, &mut rgb, &mut stats).expect("render");
@@ -40,13 +42,34 @@ fn compare(mut scene: OwnedScene, camera: &Camera, opts: &TraceOptions) -> Compa
     };
     scene.wide_bvh = false;
     scene.build();
-    assert!(scene.scene().bvh4.is_none());
-    let (binary, binary_stats) = render(&scene);
+    assert!(scene.scene().bvh8.is_none() && scene.scene().bvh4.is_none());
+    let (binary, binary_stats) = render(scene.scene());
+    let owned4 = whitted::bvh::OwnedBvh4::from_bvh(&scene.bvh().unwrap().as_bvh()).unwrap();
+    let corners: Vec<[Vec3; 3]> = scene.triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
+    let blocks4 = owned4.triangle_blocks(&corners);
+    let (wide4, wide4_stats) = render(Scene {
+        bvh4: Some(SceneBvh4 {
+            bvh: owned4.as_bvh4(),
+            triangle_blocks: &blocks4,
+        }),
+        ..scene.scene()
+    });
     scene.wide_bvh = true;
     scene.build();
-    assert!(scene.scene().bvh4.is_some());
-    let (wide, wide_stats) = render(&scene);
-    images(&binary, &wide, binary_stats, wide_stats)
+    assert!(scene.scene().bvh8.is_some());
+    let (wide, wide_stats) = render(scene.scene());
+    let c8 = images(&binary, &wide, binary_stats, wide_stats);
+    let c4 = images(&binary, &wide4, binary_stats, wide4_stats);
+    assert_eq!(c4.wide, c4.binary, "4-wide ray counts");
+    println!(
+        "  4-wide: {} of {} pixels differ, max relative difference {:e}",
+        c4.differing, c4.pixels, c4.max_rel
+    );
+    Comparison {
+        differing: c8.differing.max(c4.differing),
+        max_rel: c8.max_rel.max(c4.max_rel),
+        ..c8
+    }
 }
 
 /// Compares two linear RGB images.
@@ -82,7 +105,7 @@ fn images(
 /// The nearest hits and the opaque shadow answers are the same bits through both BVHs, so
 /// without transmissive surfaces the images are identical. An attenuated shadow multiplies
 /// the transmittances and sums the optical depths of its crossings in the order the tree
-/// visits the blockers, and the 4-wide tree visits them in another order: where a shadow ray
+/// visits the blockers, and the wide trees visit them in other orders: where a shadow ray
 /// crosses two or more glass surfaces, the products may round differently in the last bit
 /// (measured: 0 to 4 of 6912 pixels in the glass scenes, at most 2.9e-7 relative; the count
 /// moves with the traversal's visiting order). Such pixels must stay within 4 ulp of relative
@@ -261,7 +284,7 @@ fn spheres_mixed_into_triangle_leaves_are_the_same() {
     let mut built = s.clone();
     built.wide_bvh = true;
     built.build();
-    let slots = &built.bvh4().unwrap().primitive_indices;
+    let slots = &built.bvh8().unwrap().primitive_indices;
     let tris = built.triangles.len() as u32;
     let mixed = slots.chunks(4).any(|b| {
         b.iter().any(|&id| id != EMPTY_SLOT && id >= tris)

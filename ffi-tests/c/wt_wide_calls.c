@@ -1,5 +1,5 @@
 /*
- * The C side of the 4-wide BVH FFI tests: a triangle scene rendered from C through
+ * The C side of the 8-wide BVH FFI tests: a triangle scene rendered from C through
  * wt_bvh_build, wt_scene_prepare and wt_render_rows with and without WtScene::wide_bvh, and
  * the statuses of a missing, misaligned or mismatched handle. Compiled as strict C99 with
  * -ffp-contract=off (see build.rs); ffi-tests/tests/wide_bvh.rs checks the results.
@@ -16,7 +16,7 @@ enum { BAND_ROWS = 16 };
 /*
  * Renders `*base` (every array but the BVH filled in) as a width x height image into `rgb`
  * (3 floats a pixel): builds the BVH over its triangles and spheres (medium quality), points
- * the scene at it, and at its 4-wide BVH too when `wide` is non-zero, prepares it and renders
+ * the scene at it, and at its 8-wide BVH too when `wide` is non-zero, prepares it and renders
  * it in bands of BAND_ROWS rows with the default options and `max_depth`.
  */
 WtStatus c_mesh_render(const WtScene *base, const WtCamera *camera, uint32_t max_depth,

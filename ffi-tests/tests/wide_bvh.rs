@@ -1,7 +1,7 @@
-//! The 4-wide BVH from C (`c/wt_wide_calls.c`): a triangle scene (an icosphere, a tessellated
+//! The 8-wide BVH from C (`c/wt_wide_calls.c`): a triangle scene (an icosphere, a tessellated
 //! floor and a sphere primitive, so blocks mix triangles and spheres) rendered through
 //! `wt_bvh_build`, `wt_scene_prepare` and `wt_render_rows` with `WtScene::wide_bvh` is the
-//! Rust render with `Scene::bvh4` bit for bit, ray count for ray count; without it, the Rust
+//! Rust render with `Scene::bvh8` bit for bit, ray count for ray count; without it, the Rust
 //! render through the binary BVH. The opaque scene gives the same image both ways (and so
 //! does the glass one here, though only the opaque one is guaranteed to), so the images alone
 //! cannot show the handle is used: the statuses of a NULL, misaligned or mismatched handle,
@@ -213,7 +213,7 @@ fn c_render(a: &Arrays, wide: bool) -> (Vec<f32>, TraceStats) {
     (rgb, stats.into())
 }
 
-/// The Rust render of the same scene through `OwnedScene` (`wide_bvh`: `Scene::bvh4`).
+/// The Rust render of the same scene through `OwnedScene` (`wide_bvh`: `Scene::bvh8`).
 fn rust_render(a: &Arrays, wide: bool) -> (Vec<f32>, TraceStats) {
     let mut s = OwnedScene::default();
     s.triangles = a.triangles.iter().map(|&t| Triangle::from(t)).collect();
@@ -231,7 +231,7 @@ fn rust_render(a: &Arrays, wide: bool) -> (Vec<f32>, TraceStats) {
     s.quality = BuildQuality::Medium;
     s.wide_bvh = wide;
     s.build();
-    assert_eq!(s.scene().bvh4.is_some(), wide);
+    assert_eq!(s.scene().bvh8.is_some(), wide);
     let ps = s.scene().prepare().expect("valid scene");
     let opts = TraceOptions {
         max_depth: MAX_DEPTH,
@@ -266,7 +266,7 @@ fn c_render_through_the_wide_bvh_is_the_rust_render_bit_for_bit() {
         let (rust_wide, rust_wide_stats) = rust_render(&a, true);
         assert!(
             bits(&c_wide) == bits(&rust_wide),
-            "glass {glass}: C and Rust 4-wide renders differ"
+            "glass {glass}: C and Rust 8-wide renders differ"
         );
         assert_eq!(c_wide_stats, rust_wide_stats, "glass {glass}");
         let (c_binary, c_binary_stats) = c_render(&a, false);
@@ -282,10 +282,10 @@ fn c_render_through_the_wide_bvh_is_the_rust_render_bit_for_bit() {
         assert!(s.shadow_rays > 5000 && s.reflection_rays > 300, "{s:?}");
         assert_eq!(s.transmission_rays > 500, glass, "{s:?}");
         if !glass {
-            // Opaque: the 4-wide BVH finds the same nearest hits, so the same image.
+            // Opaque: the 8-wide BVH finds the same nearest hits, so the same image.
             assert!(
                 bits(&c_wide) == bits(&c_binary),
-                "opaque scene: 4-wide and binary differ"
+                "opaque scene: 8-wide and binary differ"
             );
             assert_eq!(c_wide_stats, c_binary_stats);
         }

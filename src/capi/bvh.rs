@@ -143,7 +143,7 @@ pub unsafe extern "C" fn wt_bvh_validate(
 }
 
 /// An owned BVH built by `wt_bvh_build`: the binary BVH (read its arrays with `wt_bvh_view`
-/// for `WtScene::bvh_nodes` / `bvh_primitive_indices`) and the 4-wide BVH converted from it
+/// for `WtScene::bvh_nodes` / `bvh_primitive_indices`) and the 8-wide BVH converted from it
 /// with its triangle blocks (pass the handle itself as `WtScene::wide_bvh`). Free it with
 /// `wt_bvh_free`. Opaque to C. Without the `obvhs` feature no handle can be made.
 ///
@@ -158,26 +158,26 @@ pub struct WtBvh {
     /// The binary BVH.
     #[cfg(feature = "obvhs")]
     owned: crate::bvh::OwnedBvh,
-    /// The 4-wide BVH converted from `owned` (`OwnedBvh4::from_bvh`, as `OwnedScene::build`
+    /// The 8-wide BVH converted from `owned` (`OwnedBvh8::from_bvh`, as `OwnedScene::build`
     /// with `wide_bvh`) and its triangle blocks; `None` only if the conversion failed, which
     /// `build_scene_bvh`'s trees never make it do.
     #[cfg(feature = "obvhs")]
-    wide: Option<(crate::bvh::OwnedBvh4, std::vec::Vec<crate::Triangle4>)>,
+    wide: Option<(crate::bvh::OwnedBvh8, std::vec::Vec<crate::Triangle4>)>,
     /// Without `obvhs`: no value exists.
     #[cfg(not(feature = "obvhs"))]
     _never: core::convert::Infallible,
 }
 
-/// The kernel's 4-wide view of the handle `wide` (`WtScene::wide_bvh`): `None` for NULL (the
+/// The kernel's 8-wide view of the handle `wide` (`WtScene::wide_bvh`): `None` for NULL (the
 /// binary BVH is traced), `WT_STATUS_MISALIGNED` for a misaligned pointer,
-/// `WT_STATUS_INVALID_PARAMETER` for a handle without a 4-wide BVH.
+/// `WT_STATUS_INVALID_PARAMETER` for a handle without an 8-wide BVH.
 ///
 /// # Safety
 /// `wide` must be NULL or a live handle from `wt_bvh_build`, not freed during `'a`.
 #[inline]
-pub(crate) unsafe fn borrow_bvh4<'a>(
+pub(crate) unsafe fn borrow_bvh8<'a>(
     wide: *const WtBvh,
-) -> Result<Option<crate::trace::SceneBvh4<'a>>, WtStatus> {
+) -> Result<Option<crate::trace::SceneBvh8<'a>>, WtStatus> {
     if !check_optional(wide)? {
         return Ok(None);
     }
@@ -186,8 +186,8 @@ pub(crate) unsafe fn borrow_bvh4<'a>(
         // SAFETY: non-NULL and aligned; a live handle per the contract.
         let handle: &'a WtBvh = unsafe { &*wide };
         match &handle.wide {
-            Some((b4, blocks)) => Ok(Some(crate::trace::SceneBvh4 {
-                bvh: b4.as_bvh4(),
+            Some((b8, blocks)) => Ok(Some(crate::trace::SceneBvh8 {
+                bvh: b8.as_bvh8(),
                 triangle_blocks: blocks,
             })),
             None => Err(super::status::WT_STATUS_INVALID_PARAMETER),
@@ -210,7 +210,7 @@ mod build {
     };
     use super::super::trace_types::{WtSphere, WtTriangle};
     use super::{WtBvh, WtBvhNode};
-    use crate::bvh::{BuildQuality, OwnedBvh4};
+    use crate::bvh::{BuildQuality, OwnedBvh8};
     use crate::trace::{build_scene_bvh, Sphere, Triangle};
 
     /// How much build time `wt_bvh_build` spends for traversal speed: one of the
@@ -233,8 +233,8 @@ mod build {
     /// primitive ids `0 .. triangle_count` for the triangles then `triangle_count ..` for the
     /// spheres (as `WtScene` expects); primitives the intersectors can never hit (non-finite,
     /// `radius <= 0`) are left out. The same call as the Rust `build_scene_bvh`, so the same
-    /// nodes. The handle also holds the 4-wide BVH converted from that one and its triangle
-    /// blocks (as the Rust `OwnedScene::build` with `wide_bvh`: the same 4-wide nodes), built
+    /// nodes. The handle also holds the 8-wide BVH converted from that one and its triangle
+    /// blocks (as the Rust `OwnedScene::build` with `wide_bvh`: the same 8-wide nodes), built
     /// for every scene and traced when the handle is passed as `WtScene::wide_bvh`. On
     /// `WT_STATUS_OK`, `*out` holds a new handle (free it with `wt_bvh_free`); otherwise
     /// `*out` is untouched. `WT_STATUS_INVALID_PARAMETER` for an unknown `quality`.
@@ -253,7 +253,7 @@ mod build {
     /// assert_eq!(unsafe { wt_bvh_view(bvh, &mut nodes, &mut n, &mut ids, &mut m) }, WT_STATUS_OK);
     /// assert_eq!((n, m), (1, 1)); // one sphere: a root leaf
     /// assert_eq!(unsafe { wt_bvh_validate(nodes, n, ids, m, 1) }, WT_STATUS_OK);
-    /// // Trace its 4-wide BVH: the sphere straight ahead is hit (its material is black).
+    /// // Trace its 8-wide BVH: the sphere straight ahead is hit (its material is black).
     /// let (materials, sphere_materials) = ([wt_material_diffuse(WtVec3::default())], [0u32]);
     /// let mut s = wt_scene_empty();
     /// (s.bvh_nodes, s.bvh_node_count, s.bvh_primitive_indices, s.bvh_primitive_index_count) =
@@ -312,10 +312,10 @@ mod build {
         // A panic must not unwind into C (it would abort the host): report it instead.
         let built = std::panic::catch_unwind(|| {
             let owned = build_scene_bvh(tris, sph, quality);
-            let wide = OwnedBvh4::from_bvh(&owned.as_bvh()).ok().map(|b4| {
+            let wide = OwnedBvh8::from_bvh(&owned.as_bvh()).ok().map(|b8| {
                 let corners: std::vec::Vec<_> = tris.iter().map(|t| [t.a, t.b, t.c]).collect();
-                let blocks = b4.triangle_blocks(&corners);
-                (b4, blocks)
+                let blocks = b8.triangle_blocks(&corners);
+                (b8, blocks)
             });
             WtBvh { owned, wide }
         });

@@ -5,7 +5,7 @@
 //! calls the Rust function of the same name and writes the result out. It never allocates,
 //! never panics, and gives the same bits as the Rust call. Outputs are left untouched when a
 //! function returns an error status (except the pixels of `wt_render_rows`).
-use super::bvh::{borrow_bvh, borrow_bvh4};
+use super::bvh::{borrow_bvh, borrow_bvh8};
 use super::status::{
     check_optional, check_ptr, read, slice, slice_mut, status, trace_status, WtStatus,
     WT_STATUS_BAD_BUFFER, WT_STATUS_INVALID_PARAMETER, WT_STATUS_NOT_PREPARED,
@@ -63,7 +63,8 @@ unsafe fn borrow_scene<'a>(s: &WtScene) -> Result<Scene<'a>, WtStatus> {
         unsafe { core::slice::from_raw_parts(tagged.as_ptr().cast::<Material>(), tagged.len()) };
     Ok(Scene {
         bvh,
-        bvh4: unsafe { borrow_bvh4(s.wide_bvh) }?,
+        bvh4: None,
+        bvh8: unsafe { borrow_bvh8(s.wide_bvh) }?,
         triangles: unsafe { view::<_, Triangle>(s.triangles, s.triangle_count) }?,
         triangle_materials: unsafe { slice(s.triangle_materials, s.triangle_count) }?,
         spheres: unsafe { view::<_, Sphere>(s.spheres, s.sphere_count) }?,
@@ -238,7 +239,7 @@ pub extern "C" fn wt_scene_empty() -> WtScene {
 /// Validates `*scene` once (counts, pointers, BVH, material indices, enum fields and
 /// parameters), derives its features and fills `*out`, which `wt_trace` and `wt_render_rows`
 /// then take. Costs one pass over the BVH and the material indices (and, with
-/// `WtScene::wide_bvh`, one over the 4-wide BVH and its triangle blocks, checked against the
+/// `WtScene::wide_bvh`, one over the 8-wide BVH and its triangle blocks, checked against the
 /// triangles). The scene's arrays are borrowed, not copied: they must stay alive and unchanged
 /// while `*out` is used.
 ///

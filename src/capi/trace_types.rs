@@ -473,7 +473,7 @@ pub struct WtScene {
     /// Number of leaf slots.
     pub bvh_primitive_index_count: usize,
     /// An optional handle from `wt_bvh_build` over this scene's triangles and spheres whose
-    /// 4-wide BVH the trace walks instead of the binary one (triangles tested four at a time,
+    /// 8-wide BVH the trace walks instead of the binary one (triangles tested four at a time,
     /// the same nearest hits). NULL: the binary BVH above, as before. It is borrowed like the
     /// arrays (keep it alive while the prepared scene is used); `wt_scene_prepare` checks it
     /// against the triangles (a `WT_STATUS_BVH_*` code for a handle built over other ones).

@@ -1,7 +1,7 @@
 //! Scene queries: the nearest surface along a ray, and what a shadow ray lets through.
 
-use super::{PreparedScene, Scene, SceneBvh4, TraceError, TraceOptions};
-use crate::bvh::{Bvh4Stack, BvhError, BVH4_STACK_SIZE, BVH4_WIDTH, EMPTY_SLOT};
+use super::{PreparedScene, Scene, SceneWideBvh, TraceError, TraceOptions};
+use crate::bvh::{Bvh4Stack, Bvh8Stack, BvhError, WideStack, BVH4_WIDTH, EMPTY_SLOT};
 use crate::{
     optics, ray_plane, ray_triangle, ray_triangle_fast, ray_triangle_pre, Hit, Ray, Triangle4,
     TriangleTest, Vec3, WatertightRay,
@@ -59,31 +59,41 @@ impl<'s, 'a> Primitives<'s, 'a> {
     }
 }
 
-/// Scratch memory of one trace's scene queries: the 4-wide traversal stack (2.3 KB), made on
-/// the first query through [`Scene::bvh4`] and reused by every later one (its contents on
-/// entry do not matter), so a scene without `bvh4` never initialises it.
+/// Scratch memory of one trace's scene queries: the wide traversal stack (2.3 KB for
+/// [`Scene::bvh4`], 5.3 KB for [`Scene::bvh8`]), made on the first query through it and reused
+/// by every later one (its contents on entry do not matter), so a scene without a wide BVH
+/// never initialises one.
 pub(crate) struct Scratch {
-    stack: Option<Bvh4Stack>,
+    stack4: Option<Bvh4Stack>,
+    stack8: Option<Bvh8Stack>,
 }
 
 impl Scratch {
     /// No stack yet.
     #[inline]
     pub(crate) const fn new() -> Self {
-        Scratch { stack: None }
+        Scratch {
+            stack4: None,
+            stack8: None,
+        }
     }
 
     #[inline]
-    fn stack(&mut self) -> &mut Bvh4Stack {
-        self.stack.get_or_insert_with(Bvh4Stack::new)
+    fn stack4(&mut self) -> &mut Bvh4Stack {
+        self.stack4.get_or_insert_with(Bvh4Stack::new)
+    }
+
+    #[inline]
+    fn stack8(&mut self) -> &mut Bvh8Stack {
+        self.stack8.get_or_insert_with(Bvh8Stack::new)
     }
 }
 
-/// The slots `first .. first + count` of a 4-wide leaf and their triangle blocks (whole
+/// The slots `first .. first + count` of a wide leaf and their triangle blocks (whole
 /// blocks, as `prepare` checks; anything else is `LeafOutOfRange`).
 #[inline(always)]
-fn leaf4<'b>(
-    b4: &SceneBvh4<'b>,
+fn leaf4<'b, const W: usize>(
+    b4: &SceneWideBvh<'b, W>,
     first: u32,
     count: u32,
 ) -> Result<(&'b [u32], &'b [Triangle4]), BvhError> {
@@ -138,15 +148,15 @@ fn closest_slot(
     }
 }
 
-/// The nearest BVH primitive along `ray` through the 4-wide BVH: triangles four at a time
+/// The nearest BVH primitive along `ray` through the wide BVH: triangles four at a time
 /// with the watertight test, spheres (and Möller–Trumbore triangles) one slot at a time. A
 /// scene of triangles alone takes the block query without looking at the slots.
-fn closest4(
+fn closest4<const W: usize, const N: usize>(
     s: &Scene<'_>,
-    b4: &SceneBvh4<'_>,
+    b4: &SceneWideBvh<'_, W>,
     opts: &TraceOptions,
     ray: &Ray,
-    stack: &mut Bvh4Stack,
+    stack: &mut WideStack<N>,
 ) -> Result<Option<(u32, Hit)>, BvhError> {
     if block_tested(s, opts) && s.spheres.is_empty() {
         return b4.bvh.closest_triangle_with(stack, ray, b4.triangle_blocks);
@@ -155,7 +165,7 @@ fn closest4(
     let mut best: Option<(u32, Hit)> = None;
     let mut probe = *ray;
     b4.bvh
-        .walk::<true, BVH4_STACK_SIZE, _>(stack, ray, |first, count, t_max| {
+        .walk::<true, N, _>(stack, ray, |first, count, t_max| {
             let (slots, blocks) = leaf4(b4, first, count)?;
             match &prims.pre {
                 // Triangles and spheres: each block's triangles at once, then its spheres.
@@ -186,13 +196,13 @@ fn closest4(
     Ok(best)
 }
 
-/// True when a BVH primitive lies on the segment, through the 4-wide BVH (early out).
-fn occluded4(
+/// True when a BVH primitive lies on the segment, through the wide BVH (early out).
+fn occluded4<const W: usize, const N: usize>(
     s: &Scene<'_>,
-    b4: &SceneBvh4<'_>,
+    b4: &SceneWideBvh<'_, W>,
     opts: &TraceOptions,
     ray: &Ray,
-    stack: &mut Bvh4Stack,
+    stack: &mut WideStack<N>,
 ) -> Result<bool, BvhError> {
     if block_tested(s, opts) && s.spheres.is_empty() {
         return b4
@@ -200,56 +210,52 @@ fn occluded4(
             .occluded_triangles_with(stack, ray, b4.triangle_blocks);
     }
     let prims = Primitives::new(s, opts, ray);
-    b4.bvh
-        .walk::<true, BVH4_STACK_SIZE, _>(stack, ray, |first, count, _| {
-            let (slots, blocks) = leaf4(b4, first, count)?;
-            Ok(match &prims.pre {
-                Some(pre) => {
-                    blocks
-                        .iter()
-                        .zip(slots.chunks_exact(BVH4_WIDTH))
-                        .any(|(block, ids)| {
-                            block.any(pre, ray)
-                                || ids
-                                    .iter()
-                                    .any(|&id| is_sphere(s, id) && prims.hit(id, ray).is_some())
-                        })
-                }
-                None => slots
-                    .iter()
-                    .any(|&id| id != EMPTY_SLOT && prims.hit(id, ray).is_some()),
-            })
+    b4.bvh.walk::<true, N, _>(stack, ray, |first, count, _| {
+        let (slots, blocks) = leaf4(b4, first, count)?;
+        Ok(match &prims.pre {
+            Some(pre) => blocks
+                .iter()
+                .zip(slots.chunks_exact(BVH4_WIDTH))
+                .any(|(block, ids)| {
+                    block.any(pre, ray)
+                        || ids
+                            .iter()
+                            .any(|&id| is_sphere(s, id) && prims.hit(id, ray).is_some())
+                }),
+            None => slots
+                .iter()
+                .any(|&id| id != EMPTY_SLOT && prims.hit(id, ray).is_some()),
         })
+    })
 }
 
-/// Visits every BVH primitive slot a 4-wide walk reaches along `ray` with `visit(id)` until it
+/// Visits every BVH primitive slot a wide walk reaches along `ray` with `visit(id)` until it
 /// returns true (each primitive once: every id is in one slot). A triangle block whose four
 /// lanes all miss (`Triangle4::any`, exactly `ray_triangle_pre`'s answer) and that holds no
 /// sphere is skipped without visiting its slots.
-fn any_slot4(
+fn any_slot4<const W: usize, const N: usize>(
     s: &Scene<'_>,
-    b4: &SceneBvh4<'_>,
+    b4: &SceneWideBvh<'_, W>,
     pre: Option<&WatertightRay>,
     ray: &Ray,
-    stack: &mut Bvh4Stack,
+    stack: &mut WideStack<N>,
     mut visit: impl FnMut(u32) -> bool,
 ) -> Result<bool, BvhError> {
-    b4.bvh
-        .walk::<true, BVH4_STACK_SIZE, _>(stack, ray, |first, count, _| {
-            let (slots, blocks) = leaf4(b4, first, count)?;
-            for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
-                if let Some(pre) = pre {
-                    let spheres = !s.spheres.is_empty() && ids.iter().any(|&id| is_sphere(s, id));
-                    if !spheres && !block.any(pre, ray) {
-                        continue;
-                    }
-                }
-                if ids.iter().any(|&id| id != EMPTY_SLOT && visit(id)) {
-                    return Ok(true);
+    b4.bvh.walk::<true, N, _>(stack, ray, |first, count, _| {
+        let (slots, blocks) = leaf4(b4, first, count)?;
+        for (block, ids) in blocks.iter().zip(slots.chunks_exact(BVH4_WIDTH)) {
+            if let Some(pre) = pre {
+                let spheres = !s.spheres.is_empty() && ids.iter().any(|&id| is_sphere(s, id));
+                if !spheres && !block.any(pre, ray) {
+                    continue;
                 }
             }
-            Ok(false)
-        })
+            if ids.iter().any(|&id| id != EMPTY_SLOT && visit(id)) {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    })
 }
 
 /// Material index of BVH primitive `id` (validated by `prepare`).
@@ -274,9 +280,10 @@ pub(crate) fn closest_hit(
     scratch: &mut Scratch,
 ) -> Result<Option<SurfaceHit>, TraceError> {
     let s = &ps.scene;
-    let found = match &s.bvh4 {
-        Some(b4) => closest4(s, b4, opts, ray, scratch.stack())?,
-        None => {
+    let found = match (&s.bvh8, &s.bvh4) {
+        (Some(b8), _) => closest4(s, b8, opts, ray, scratch.stack8())?,
+        (None, Some(b4)) => closest4(s, b4, opts, ray, scratch.stack4())?,
+        (None, None) => {
             let prims = Primitives::new(s, opts, ray);
             s.bvh.closest_hit(ray, |id, r| prims.hit(id, r))?
         }
@@ -312,8 +319,11 @@ pub(crate) fn occluded(
     {
         return Ok(true);
     }
+    if let Some(b8) = &s.bvh8 {
+        return Ok(occluded4(s, b8, opts, ray, scratch.stack8())?);
+    }
     if let Some(b4) = &s.bvh4 {
-        return Ok(occluded4(s, b4, opts, ray, scratch.stack())?);
+        return Ok(occluded4(s, b4, opts, ray, scratch.stack4())?);
     }
     let prims = Primitives::new(s, opts, ray);
     Ok(s.bvh.any_hit(ray, |id| prims.hit(id, ray).is_some())?)
@@ -427,16 +437,11 @@ pub(crate) fn transmittance<const ABSORB: bool>(
         let m = primitive_material(s, id);
         !for_each_crossing(&prims, id, ray, |hit| acc.cross(ps, m, ray.dir, hit))
     };
-    let blocked = match &s.bvh4 {
-        Some(b4) => any_slot4(
-            s,
-            b4,
-            prims.pre.as_ref(),
-            ray,
-            scratch.stack(),
-            blocks_light,
-        )?,
-        None => s.bvh.any_hit(ray, blocks_light)?,
+    let pre = prims.pre.as_ref();
+    let blocked = match (&s.bvh8, &s.bvh4) {
+        (Some(b8), _) => any_slot4(s, b8, pre, ray, scratch.stack8(), blocks_light)?,
+        (None, Some(b4)) => any_slot4(s, b4, pre, ray, scratch.stack4(), blocks_light)?,
+        (None, None) => s.bvh.any_hit(ray, blocks_light)?,
     };
     if blocked {
         return Ok(Vec3::ZERO);
@@ -457,6 +462,7 @@ pub(crate) fn transmittance<const ABSORB: bool>(
 mod tests {
     use super::*;
     use crate::bvh::{Bvh4, Bvh4Node};
+    use crate::trace::SceneBvh4;
     use crate::trace::{Material, Sphere, Triangle};
     use core::hint::black_box;
 

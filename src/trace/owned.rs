@@ -1,10 +1,10 @@
 //! Host side (feature `obvhs`): a scene that owns its data and its obvhs-built BVH.
 
 use super::{
-    build_scene_bvh, AreaLight, Background, Light, Material, Plane, Scene, SceneBvh4, Sphere,
+    build_scene_bvh, AreaLight, Background, Light, Material, Plane, Scene, SceneBvh8, Sphere,
     Triangle, NO_MEDIUM,
 };
-use crate::bvh::{BuildQuality, OwnedBvh, OwnedBvh4};
+use crate::bvh::{BuildQuality, OwnedBvh, OwnedBvh8};
 use crate::Triangle4;
 use glam::Vec3;
 use std::vec::Vec;
@@ -49,14 +49,15 @@ pub struct OwnedScene {
     pub camera_medium: u32,
     /// BVH build quality used by [`OwnedScene::build`].
     pub quality: BuildQuality,
-    /// [`OwnedScene::build`] also converts the binary BVH into the 4-wide one
-    /// ([`OwnedBvh4::from_bvh`]) with its triangle blocks, and [`OwnedScene::scene`] lends it
-    /// as [`Scene::bvh4`], so the trace tests triangles four at a time (same nearest hits).
+    /// [`OwnedScene::build`] also converts the binary BVH into the 8-wide one
+    /// ([`OwnedBvh8::from_bvh`](crate::bvh::OwnedWideBvh::from_bvh)) with its triangle blocks,
+    /// and [`OwnedScene::scene`] lends it as [`Scene::bvh8`], so the trace tests eight boxes
+    /// and four triangles at a time (same nearest hits).
     /// Off by default: the ready-made scenes trace the binary BVH (which the golden digest
     /// covers); C hosts get the same choice through `WtScene::wide_bvh`.
     pub wide_bvh: bool,
     bvh: Option<OwnedBvh>,
-    bvh4: Option<(OwnedBvh4, Vec<Triangle4>)>,
+    bvh8: Option<(OwnedBvh8, Vec<Triangle4>)>,
 }
 
 impl Default for OwnedScene {
@@ -77,7 +78,7 @@ impl Default for OwnedScene {
             quality: BuildQuality::default(),
             wide_bvh: false,
             bvh: None,
-            bvh4: None,
+            bvh8: None,
         }
     }
 }
@@ -144,33 +145,33 @@ impl OwnedScene {
     /// s.add_triangle(Triangle { a: Vec3::ZERO, b: Vec3::X, c: Vec3::Y }, 0);
     /// s.materials.push(whitted::trace::Material::diffuse(Vec3::ONE));
     /// s.build();
-    /// assert!(s.scene().prepare().is_ok() && s.scene().bvh4.is_none());
+    /// assert!(s.scene().prepare().is_ok() && s.scene().bvh8.is_none());
     /// s.wide_bvh = true;
     /// s.build();
-    /// assert!(s.scene().prepare().is_ok() && s.scene().bvh4.is_some());
+    /// assert!(s.scene().prepare().is_ok() && s.scene().bvh8.is_some());
     /// ```
     pub fn build(&mut self) {
         let bvh = build_scene_bvh(&self.triangles, &self.spheres, self.quality);
-        self.bvh4 = None;
+        self.bvh8 = None;
         if self.wide_bvh {
             // build_scene_bvh's trees always convert (valid, ids < u32::MAX, depth bounded).
-            if let Ok(wide) = OwnedBvh4::from_bvh(&bvh.as_bvh()) {
+            if let Ok(wide) = OwnedBvh8::from_bvh(&bvh.as_bvh()) {
                 let tris: Vec<[Vec3; 3]> = self.triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
                 let blocks = wide.triangle_blocks(&tris);
-                self.bvh4 = Some((wide, blocks));
+                self.bvh8 = Some((wide, blocks));
             }
         }
         self.bvh = Some(bvh);
     }
 
-    /// The 4-wide BVH built by [`OwnedScene::build`] with [`OwnedScene::wide_bvh`], if any.
+    /// The 8-wide BVH built by [`OwnedScene::build`] with [`OwnedScene::wide_bvh`], if any.
     ///
     /// ```
     /// # use whitted::trace::OwnedScene;
-    /// assert!(OwnedScene::default().bvh4().is_none());
+    /// assert!(OwnedScene::default().bvh8().is_none());
     /// ```
-    pub fn bvh4(&self) -> Option<&OwnedBvh4> {
-        self.bvh4.as_ref().map(|(b, _)| b)
+    pub fn bvh8(&self) -> Option<&OwnedBvh8> {
+        self.bvh8.as_ref().map(|(b, _)| b)
     }
 
     /// The BVH built by [`OwnedScene::build`], if any.
@@ -196,8 +197,9 @@ impl OwnedScene {
                 .bvh
                 .as_ref()
                 .map_or(crate::bvh::Bvh::new(&[], &[]), OwnedBvh::as_bvh),
-            bvh4: self.bvh4.as_ref().map(|(b, blocks)| SceneBvh4 {
-                bvh: b.as_bvh4(),
+            bvh4: None,
+            bvh8: self.bvh8.as_ref().map(|(b, blocks)| SceneBvh8 {
+                bvh: b.as_bvh8(),
                 triangle_blocks: blocks,
             }),
             triangles: &self.triangles,

@@ -1,5 +1,5 @@
 use super::{Background, Material, TraceError};
-use crate::bvh::{Bvh, Bvh4, BvhError, BVH4_WIDTH, EMPTY_SLOT};
+use crate::bvh::{Bvh, BvhError, WideBvh, BVH4_WIDTH, EMPTY_SLOT};
 use crate::Triangle4;
 use glam::Vec3;
 
@@ -132,14 +132,15 @@ impl AreaLight {
     }
 }
 
-/// A 4-wide acceleration structure for a [`Scene`]: a [`Bvh4`] over the same primitive ids as
+/// A wide acceleration structure for a [`Scene`] ([`SceneBvh4`], [`SceneBvh8`]): a
+/// [`WideBvh`] ([`Bvh4`](crate::bvh::Bvh4) or [`Bvh8`](crate::bvh::Bvh8)) over the same primitive ids as
 /// [`Scene::bvh`] (triangles `0..triangles.len()`, then the spheres) and the scene's triangles
 /// as [`Triangle4`] blocks in its slot order (block `k` = slots `4k .. 4k + 4`), as
 /// [`build_bvh4`](crate::bvh::build_bvh4) (or [`OwnedBvh4::from_bvh`](crate::bvh::OwnedBvh4::from_bvh))
 /// and [`OwnedBvh4::triangle_blocks`](crate::bvh::OwnedBvh4::triangle_blocks) lay them out.
 /// [`build_scene_bvh4`] builds both for a scene's triangles and spheres.
 ///
-/// [`Scene::prepare`] checks the layout: [`Bvh4::validate`], one block per four slots, every
+/// [`Scene::prepare`] checks the layout: [`WideBvh::validate`], one block per four slots, every
 /// leaf whole blocks ([`BvhError::LeafOutOfRange`] otherwise), and every block lane exactly
 /// the slot's triangle, vertices bit for bit, or unused for a sphere or padding slot
 /// ([`BvhError::PrimitiveOutOfRange`] otherwise), so that the block tests find the same
@@ -162,15 +163,39 @@ impl AreaLight {
 /// assert!(scene.prepare().is_ok());
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct SceneBvh4<'a> {
-    /// The 4-wide BVH; its slots hold primitive ids as in [`Scene::bvh`].
-    pub bvh: Bvh4<'a>,
+pub struct SceneWideBvh<'a, const W: usize> {
+    /// The `W`-wide BVH; its slots hold primitive ids as in [`Scene::bvh`].
+    pub bvh: WideBvh<'a, W>,
     /// The triangles of its slots, four per block, in slot order.
     pub triangle_blocks: &'a [Triangle4],
 }
 
-impl SceneBvh4<'_> {
-    /// The block layout check of [`Scene::prepare`] (after [`Bvh4::validate`]).
+/// The 4-wide [`SceneWideBvh`] ([`Scene::bvh4`]).
+pub type SceneBvh4<'a> = SceneWideBvh<'a, 4>;
+
+/// The 8-wide [`SceneWideBvh`] ([`Scene::bvh8`]): the same layout and checks over a
+/// [`Bvh8`](crate::bvh::Bvh8), as [`build_scene_bvh8`] builds it.
+///
+/// ```
+/// use whitted::bvh::BuildQuality;
+/// use whitted::trace::{build_scene_bvh8, Material, Scene, SceneBvh8, Triangle};
+/// use whitted::Vec3;
+/// let tris = [Triangle { a: Vec3::ZERO, b: Vec3::X, c: Vec3::Y }];
+/// let (bvh8, blocks) = build_scene_bvh8(&tris, &[], BuildQuality::Medium);
+/// let mats = [Material::diffuse(Vec3::ONE)];
+/// let scene = Scene {
+///     bvh8: Some(SceneBvh8 { bvh: bvh8.as_bvh8(), triangle_blocks: &blocks }),
+///     triangles: &tris,
+///     triangle_materials: &[0],
+///     materials: &mats,
+///     ..Scene::default()
+/// };
+/// assert!(scene.prepare().is_ok());
+/// ```
+pub type SceneBvh8<'a> = SceneWideBvh<'a, 8>;
+
+impl<const W: usize> SceneWideBvh<'_, W> {
+    /// The block layout check of [`Scene::prepare`] (after [`WideBvh::validate`]).
     pub(crate) fn validate_blocks(&self, triangles: &[Triangle]) -> Result<(), BvhError> {
         let slots = self.bvh.primitive_indices;
         if slots.len() % BVH4_WIDTH != 0
@@ -236,8 +261,8 @@ pub struct Features {
 ///
 /// Triangles and spheres live in the BVH, whose primitive ids are `0..triangles.len()` for the
 /// triangles followed by `triangles.len()..` for the spheres; planes are unbounded and tested
-/// separately. When the host also supplies the 4-wide [`Scene::bvh4`], the trace walks it
-/// instead of [`Scene::bvh`] (which may then be empty).
+/// separately. When the host also supplies the 8-wide [`Scene::bvh8`] or the 4-wide
+/// [`Scene::bvh4`], the trace walks it instead of [`Scene::bvh`] (which may then be empty).
 ///
 /// ```
 /// use whitted::trace::{Light, Material, Plane, Scene};
@@ -261,6 +286,10 @@ pub struct Scene<'a> {
     /// same `t`, to the bit, as through `bvh`; only on an exact tie of two primitives at the
     /// same `t` may the other one be reported (the trees visit leaves in different orders).
     pub bvh4: Option<SceneBvh4<'a>>,
+    /// An optional 8-wide BVH with triangle blocks, as [`Scene::bvh4`] (same nearest hits);
+    /// when present the trace uses it rather than `bvh4` or `bvh`. Half the tree depth of
+    /// `bvh4`, the faster of the two (docs/performance.md).
+    pub bvh8: Option<SceneBvh8<'a>>,
     /// Triangles.
     pub triangles: &'a [Triangle],
     /// Material index per triangle.
@@ -296,6 +325,7 @@ impl Default for Scene<'_> {
         Scene {
             bvh: Bvh::new(&[], &[]),
             bvh4: None,
+            bvh8: None,
             triangles: &[],
             triangle_materials: &[],
             spheres: &[],
@@ -316,7 +346,8 @@ impl Default for Scene<'_> {
 impl<'a> Scene<'a> {
     /// Validates the scene once (counts, BVH, material indices, parameters) and derives its
     /// [`Features`]. Costs one pass over the BVH and the material indices (and, with
-    /// [`Scene::bvh4`], one over the 4-wide BVH and its triangle blocks: see [`SceneBvh4`]).
+    /// [`Scene::bvh4`] or [`Scene::bvh8`], one over the wide BVH and its triangle blocks: see
+    /// [`SceneBvh4`]).
     ///
     /// ```
     /// use whitted::trace::{Scene, TraceError};
@@ -336,6 +367,10 @@ impl<'a> Scene<'a> {
         if let Some(b4) = &self.bvh4 {
             b4.bvh.validate(prim_count)?;
             b4.validate_blocks(self.triangles)?;
+        }
+        if let Some(b8) = &self.bvh8 {
+            b8.bvh.validate(prim_count)?;
+            b8.validate_blocks(self.triangles)?;
         }
         if !self.materials.iter().all(Material::is_valid)
             || !self.background.is_valid()
@@ -490,9 +525,47 @@ pub fn build_scene_bvh4(
     spheres: &[Sphere],
     quality: crate::bvh::BuildQuality,
 ) -> (crate::bvh::OwnedBvh4, std::vec::Vec<Triangle4>) {
+    build_scene_wide(triangles, spheres, quality, crate::bvh::build_bvh4)
+}
+
+/// Host side (feature `obvhs`): [`build_scene_bvh4`] for the 8-wide [`SceneBvh8`]
+/// ([`build_bvh8`](crate::bvh::build_bvh8)).
+///
+/// ```
+/// use whitted::bvh::BuildQuality;
+/// use whitted::trace::{build_scene_bvh8, Triangle};
+/// use whitted::Vec3;
+/// let tris = [Triangle { a: Vec3::ZERO, b: Vec3::X, c: Vec3::Y }];
+/// let (bvh8, blocks) = build_scene_bvh8(&tris, &[], BuildQuality::Medium);
+/// assert!(bvh8.as_bvh8().validate(1).is_ok());
+/// assert_eq!(blocks.len() * 4, bvh8.primitive_indices.len());
+/// ```
+#[cfg(feature = "obvhs")]
+pub fn build_scene_bvh8(
+    triangles: &[Triangle],
+    spheres: &[Sphere],
+    quality: crate::bvh::BuildQuality,
+) -> (crate::bvh::OwnedBvh8, std::vec::Vec<Triangle4>) {
+    build_scene_wide(triangles, spheres, quality, crate::bvh::build_bvh8)
+}
+
+/// A wide BVH builder over corners and spheres ([`build_bvh4`](crate::bvh::build_bvh4),
+/// [`build_bvh8`](crate::bvh::build_bvh8)).
+#[cfg(feature = "obvhs")]
+type WideBuilder<const W: usize> =
+    fn(&[[Vec3; 3]], &[(Vec3, f32)], crate::bvh::BuildQuality) -> crate::bvh::OwnedWideBvh<W>;
+
+/// The `W`-wide BVH of a scene's primitives (ids as [`build_scene_bvh`]) and its blocks.
+#[cfg(feature = "obvhs")]
+fn build_scene_wide<const W: usize>(
+    triangles: &[Triangle],
+    spheres: &[Sphere],
+    quality: crate::bvh::BuildQuality,
+    build: WideBuilder<W>,
+) -> (crate::bvh::OwnedWideBvh<W>, std::vec::Vec<Triangle4>) {
     let tris: std::vec::Vec<[Vec3; 3]> = triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
     let sph: std::vec::Vec<(Vec3, f32)> = spheres.iter().map(|s| (s.center, s.radius)).collect();
-    let owned = crate::bvh::build_bvh4(&tris, &sph, quality);
+    let owned = build(&tris, &sph, quality);
     let blocks = owned.triangle_blocks(&tris);
     (owned, blocks)
 }
