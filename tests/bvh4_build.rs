@@ -511,7 +511,7 @@ fn triangle_blocks_follow_the_slots() {
     // Bytes: nodes, slots and blocks.
     assert_eq!(
         wide.memory_bytes(),
-        128 * wide.nodes.len() + 4 * wide.primitive_indices.len() + 160 * blocks.len()
+        128 * wide.nodes.len() + 4 * wide.primitive_indices.len() + 208 * blocks.len()
     );
 }
 

@@ -410,6 +410,13 @@ fn malformed_4_wide_bvhs_are_trace_errors() {
         prepare_with(tris, spheres, good, &moved),
         bvh_err(BvhError::PrimitiveOutOfRange)
     );
+    // A lane whose stored normal is off by one ulp (the vertices are right).
+    let mut tilted = blocks.clone();
+    tilted[lane].n[1][0] = f32::from_bits(tilted[lane].n[1][0].to_bits() + 1);
+    assert_eq!(
+        prepare_with(tris, spheres, good, &tilted),
+        bvh_err(BvhError::PrimitiveOutOfRange)
+    );
     // A lane naming another triangle than its slot.
     let mut renamed = blocks.clone();
     renamed[lane].ids[0] ^= 1;

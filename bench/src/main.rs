@@ -323,7 +323,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     println!("| contender | BVH | build (ms) | BVH bytes / triangle |");
     println!("|---|---|---:|---:|");
     println!(
-        "| whitted | whitted Bvh8 ({} nodes, {:.0} % of block lanes used) from obvhs PLOC medium_build with leaves <= 4, Triangle4 blocks (copies of the vertices) | {:.1} | {:.1} |",
+        "| whitted | whitted Bvh8 ({} nodes, {:.0} % of block lanes used) from obvhs PLOC medium_build with leaves <= 4, Triangle4 blocks (copies of the vertices, with their normals) | {:.1} | {:.1} |",
         owned8.nodes.len(),
         100.0 * owned8.lane_fill(),
         build8.as_secs_f64() * 1e3,

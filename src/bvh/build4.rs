@@ -450,13 +450,13 @@ impl<const W: usize> OwnedWideBvh<W> {
     }
 
     /// The bytes the kernel reads for this BVH and its triangle blocks: the nodes, the slots
-    /// and one [`Triangle4`] per block (`32 W * nodes + 4 * slots + 160 * slots / 4`). Divide by
+    /// and one [`Triangle4`] per block (`32 W * nodes + 4 * slots + 208 * slots / 4`). Divide by
     /// the triangle count for bytes per triangle.
     ///
     /// ```
     /// use whitted::{bvh::{build_bvh4, BuildQuality}, Vec3};
     /// let owned = build_bvh4(&[[Vec3::ZERO, Vec3::X, Vec3::Y]], &[], BuildQuality::Fast);
-    /// assert_eq!(owned.memory_bytes(), 128 + 4 * 4 + 160);
+    /// assert_eq!(owned.memory_bytes(), 128 + 4 * 4 + 208);
     /// ```
     pub fn memory_bytes(&self) -> usize {
         let slots = self.primitive_indices.len();

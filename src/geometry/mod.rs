@@ -19,6 +19,7 @@ pub use offset::{offset_along_normal, offset_ray_origin};
 pub use plane::ray_plane;
 pub use ray::Ray;
 pub use sphere::{ray_sphere, ray_sphere_naive, SphereTest};
+pub(crate) use triangle::triangle_normal;
 pub use triangle::{
     ray_triangle, ray_triangle_fast, ray_triangle_pre, TriangleTest, WatertightRay,
 };

@@ -46,7 +46,7 @@ impl TriangleTest {
 /// cancels to zero the edges and cross product are redone in f64. `None` only when the
 /// triangle is degenerate (zero area) at that precision.
 #[inline]
-fn triangle_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
+pub(crate) fn triangle_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
     let e1 = b - a;
     let e2 = c - a;
     let e1s = e1 * pow2_inv_scale(max_abs(e1));
@@ -76,49 +76,16 @@ fn triangle_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
     ))
 }
 
-/// Exactly `triangle_normal(a, b, c).is_some()`, without the square root and divisions:
-/// the rescaled edges' cross product is finite and non-zero (then `normalize_scaled`
-/// succeeds: its largest component rescaled to `[1, 2)` gives a length of at least 1), or
-/// else the f64 cross product is non-zero (then its normalised f32 form has a component of at
-/// least `1/sqrt(3)`, which neither cancels nor underflows).
+/// The part of [`triangle_hit`]'s acceptance that does not need the normal: `t` inside the
+/// ray's interval, a finite point and finite barycentrics.
 #[inline]
-pub(crate) fn triangle_has_normal(a: Vec3, b: Vec3, c: Vec3) -> bool {
-    let e1 = b - a;
-    let e2 = c - a;
-    let e1s = e1 * pow2_inv_scale(max_abs(e1));
-    let e2s = e2 * pow2_inv_scale(max_abs(e2));
-    let n = e1s.cross(e2s);
-    if n.is_finite() && n != Vec3::ZERO {
-        return true;
-    }
-    let d = |p: Vec3, q: Vec3| {
-        (
-            p.x as f64 - q.x as f64,
-            p.y as f64 - q.y as f64,
-            p.z as f64 - q.z as f64,
-        )
-    };
-    let (ux, uy, uz) = d(b, a);
-    let (vx, vy, vz) = d(c, a);
-    let (nx, ny, nz) = (uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx);
-    let len2 = nx * nx + ny * ny + nz * nz;
-    len2 > 0.0 && len2.is_finite()
-}
-
-/// Exactly `triangle_hit(ray, t, (u, v, w), [a, b, c]).is_some()`, for occlusion queries
-/// (no normal: no square root).
-#[inline]
-pub(crate) fn triangle_hit_exists(
+pub(crate) fn hit_is_finite(
     ray: &Ray,
     t: f32,
     (u, v, w): (f32, f32, f32),
     [a, b, c]: [Vec3; 3],
 ) -> bool {
-    in_interval(ray, t)
-        && (a * w + b * u + c * v).is_finite()
-        && u.is_finite()
-        && v.is_finite()
-        && triangle_has_normal(a, b, c)
+    in_interval(ray, t) && (a * w + b * u + c * v).is_finite() && u.is_finite() && v.is_finite()
 }
 
 /// Finish a triangle hit: interval test, barycentric point `w a + u b + v c`, normal.
@@ -132,7 +99,23 @@ pub(crate) fn triangle_hit(
     if !in_interval(ray, t) {
         return None;
     }
-    let normal = triangle_normal(a, b, c)?;
+    triangle_hit_with_normal(ray, t, (u, v, w), [a, b, c], triangle_normal(a, b, c))
+}
+
+/// [`triangle_hit`] with the triangle's normal given (`triangle_normal(a, b, c)`, as a
+/// [`Triangle4`](crate::Triangle4) stores it): the same hit, bit for bit.
+#[inline]
+pub(crate) fn triangle_hit_with_normal(
+    ray: &Ray,
+    t: f32,
+    (u, v, w): (f32, f32, f32),
+    [a, b, c]: [Vec3; 3],
+    normal: Option<Vec3>,
+) -> Option<Hit> {
+    if !in_interval(ray, t) {
+        return None;
+    }
+    let normal = normal?;
     let point = a * w + b * u + c * v;
     if !point.is_finite() || !u.is_finite() || !v.is_finite() {
         return None;
@@ -443,11 +426,12 @@ pub fn ray_triangle_fast(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
 mod tests {
     use super::*;
 
-    /// `triangle_has_normal` / `triangle_hit_exists` (occlusion: no square root) decide
-    /// exactly as `triangle_normal` / `triangle_hit`, on degenerate, collinear, huge, tiny,
-    /// subnormal, overflowing and non-finite triangles.
+    /// The stored-normal route of the 4-lane blocks decides and finishes exactly as
+    /// `triangle_hit`: `hit_is_finite && normal.is_some()` is `triangle_hit(..).is_some()`, and
+    /// `triangle_hit_with_normal` with the block's stored normal is `triangle_hit` bit for bit,
+    /// on degenerate, collinear, huge, tiny, subnormal, overflowing and non-finite triangles.
     #[test]
-    fn hit_exists_matches_triangle_hit() {
+    fn stored_normal_route_matches_triangle_hit() {
         let values = [
             0.0,
             -0.0,
@@ -475,7 +459,7 @@ mod tests {
             state ^= state << 17;
             values[(state % values.len() as u64) as usize]
         };
-        let (mut none, mut some) = (0, 0);
+        let (mut none, mut some, mut hits) = (0, 0, 0);
         for i in 0..300_000 {
             let mut v = || Vec3::new(pick(), pick(), pick());
             let (a, b) = (v(), v());
@@ -485,21 +469,34 @@ mod tests {
                 1 => b,
                 _ => v(),
             };
-            let has = triangle_has_normal(a, b, c);
-            assert_eq!(has, triangle_normal(a, b, c).is_some(), "{a} {b} {c}");
-            if has {
+            let block = crate::Triangle4::new(&[(0, [a, b, c])]);
+            let stored = block.lane_normal(0);
+            let exact = triangle_normal(a, b, c);
+            assert_eq!(
+                stored.map(|n| n.to_array().map(f32::to_bits)),
+                exact.map(|n| n.to_array().map(f32::to_bits)),
+                "{a} {b} {c}"
+            );
+            if exact.is_some() {
                 some += 1;
             } else {
                 none += 1;
             }
             let ray = Ray::segment(Vec3::ZERO, Vec3::Z, pick(), pick());
             let (t, u, w) = (pick(), pick(), pick());
+            let want = triangle_hit(&ray, t, (u, 0.25, w), [a, b, c]);
             assert_eq!(
-                triangle_hit_exists(&ray, t, (u, 0.25, w), [a, b, c]),
-                triangle_hit(&ray, t, (u, 0.25, w), [a, b, c]).is_some()
+                hit_is_finite(&ray, t, (u, 0.25, w), [a, b, c]) && stored.is_some(),
+                want.is_some()
             );
+            let got = triangle_hit_with_normal(&ray, t, (u, 0.25, w), [a, b, c], stored);
+            assert_eq!(format!("{got:?}"), format!("{want:?}"));
+            hits += want.is_some() as usize;
         }
-        assert!(none > 50_000 && some > 50_000, "{none} {some}");
+        assert!(
+            none > 50_000 && some > 50_000 && hits > 1_000,
+            "{none} {some} {hits}"
+        );
     }
 
     #[test]

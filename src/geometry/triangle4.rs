@@ -1,12 +1,17 @@
 //! Four triangles in structure-of-arrays lanes, tested against one ray at once.
 
-use super::triangle::{ray_triangle_pre, triangle_hit, triangle_hit_exists, Perm, WatertightRay};
+use super::triangle::{
+    hit_is_finite, ray_triangle_pre, triangle_hit_with_normal, triangle_normal, Perm, WatertightRay,
+};
 use crate::{Hit, Ray};
 use glam::{BVec4A, Vec3, Vec4};
 
-/// Four triangles `(a, b, c)` in structure-of-arrays lanes (160 bytes, 16-byte aligned):
+/// Four triangles `(a, b, c)` in structure-of-arrays lanes (208 bytes, 16-byte aligned):
 /// `a[axis][lane]` and so on, with `ids[lane]` the primitive id of each lane, or
-/// [`EMPTY_SLOT`](crate::bvh::EMPTY_SLOT) (`u32::MAX`) for an unused lane.
+/// [`EMPTY_SLOT`](crate::bvh::EMPTY_SLOT) (`u32::MAX`) for an unused lane, and `n[axis][lane]`
+/// its unit geometric normal, computed once by [`Triangle4::set_lane`] exactly as
+/// [`ray_triangle`](crate::ray_triangle) computes it per hit (NaN for a degenerate triangle),
+/// so that finishing a hit costs a load instead of a normalisation.
 ///
 /// A 4-wide BVH's leaves cover whole blocks, and a host lays the blocks out in its slot order
 /// (block `k` = slots `4k .. 4k + 4`), so the kernel reads a leaf's triangles contiguously.
@@ -30,6 +35,9 @@ pub struct Triangle4 {
     pub c: [[f32; 4]; 3],
     /// Primitive id of each lane; `u32::MAX` for an unused lane.
     pub ids: [u32; 4],
+    /// Unit geometric normals `normalize((b - a) x (c - a))` (NaN: degenerate or unused lane);
+    /// [`Triangle4::set_lane`] keeps them in step with the vertices.
+    pub n: [[f32; 4]; 3],
 }
 
 impl Triangle4 {
@@ -44,6 +52,7 @@ impl Triangle4 {
         b: [[0.0; 4]; 3],
         c: [[0.0; 4]; 3],
         ids: [u32::MAX; 4],
+        n: [[f32::NAN; 4]; 3],
     };
 
     /// A block of up to four `(id, [a, b, c])` triangles in lane order; lanes past
@@ -63,24 +72,50 @@ impl Triangle4 {
         block
     }
 
-    /// Sets lane `lane` (ignored for `lane >= 4`).
+    /// Sets lane `lane` (ignored for `lane >= 4`) and its normal.
     ///
     /// ```
     /// # use whitted::{Triangle4, Vec3};
     /// let mut t = Triangle4::EMPTY;
     /// t.set_lane(3, 9, [Vec3::ZERO, Vec3::X, Vec3::Z]);
     /// assert_eq!(t.lane(3), Some((9, [Vec3::ZERO, Vec3::X, Vec3::Z])));
+    /// assert_eq!(t.lane_normal(3), Some(-Vec3::Y));
     /// ```
     pub fn set_lane(&mut self, lane: usize, id: u32, [a, b, c]: [Vec3; 3]) {
         if lane >= 4 {
             return;
         }
+        let n = triangle_normal(a, b, c).unwrap_or(Vec3::NAN);
         for axis in 0..3 {
             self.a[axis][lane] = a[axis];
             self.b[axis][lane] = b[axis];
             self.c[axis][lane] = c[axis];
+            self.n[axis][lane] = n[axis];
         }
         self.ids[lane] = id;
+    }
+
+    /// Lane `lane`'s stored unit normal; `None` for a degenerate triangle, an unused lane or
+    /// `lane >= 4`.
+    ///
+    /// ```
+    /// # use whitted::{Triangle4, Vec3};
+    /// let t = Triangle4::new(&[(0, [Vec3::ZERO, Vec3::X, Vec3::Y]), (1, [Vec3::ZERO, Vec3::X, Vec3::X * 2.0])]);
+    /// assert_eq!(t.lane_normal(0), Some(Vec3::Z));
+    /// assert_eq!(t.lane_normal(1), None); // collinear
+    /// assert_eq!(t.lane_normal(2), None);
+    /// ```
+    #[inline]
+    pub fn lane_normal(&self, lane: usize) -> Option<Vec3> {
+        if *self.ids.get(lane)? == u32::MAX {
+            return None;
+        }
+        let n = Vec3::new(
+            *self.n[0].get(lane)?,
+            *self.n[1].get(lane)?,
+            *self.n[2].get(lane)?,
+        );
+        (!n.is_nan()).then_some(n)
     }
 
     /// Lane `lane`'s id and vertices, `None` for an unused lane or `lane >= 4`.
@@ -189,7 +224,7 @@ impl Triangle4 {
     }
 
     /// Exactly `self.finish(lanes, lane, pre, ray).is_some()`, without the normal of a fast
-    /// lane ([`triangle_hit_exists`]: no square root).
+    /// lane (no square root: the stored normal says whether it exists).
     #[inline(always)]
     fn finish_exists(&self, lanes: &Lanes, lane: usize, pre: &WatertightRay, ray: &Ray) -> bool {
         let bit = 1u32 << (lane & 3);
@@ -211,7 +246,8 @@ impl Triangle4 {
         ) else {
             return false;
         };
-        triangle_hit_exists(ray, t, (u, v, w), tri)
+        // Exactly `triangle_hit(..).is_some()`: the stored normal exists iff `triangle_normal` does.
+        hit_is_finite(ray, t, (u, v, w), tri) && self.lane_normal(lane).is_some()
     }
 
     /// The nearest candidate of `ray` among the used lanes: [`Triangle4::closest`] with the
@@ -293,7 +329,7 @@ impl Triangle4 {
             *lanes.v.get(lane)?,
             *lanes.w.get(lane)?,
         );
-        triangle_hit(ray, t, uvw, tri)
+        triangle_hit_with_normal(ray, t, uvw, tri, self.lane_normal(lane))
     }
 
     /// The four lanes' sheared-space test, operation for operation the f32 part of
@@ -393,7 +429,7 @@ impl Deferred {
             return Some(h);
         }
         let (_, tri) = block.lane(self.lane)?;
-        triangle_hit(ray, self.t, self.uvw, tri)
+        triangle_hit_with_normal(ray, self.t, self.uvw, tri, block.lane_normal(self.lane))
     }
 }
 

@@ -142,7 +142,7 @@ impl AreaLight {
 ///
 /// [`Scene::prepare`] checks the layout: [`WideBvh::validate`], one block per four slots, every
 /// leaf whole blocks ([`BvhError::LeafOutOfRange`] otherwise), and every block lane exactly
-/// the slot's triangle, vertices bit for bit, or unused for a sphere or padding slot
+/// the slot's triangle, vertices and stored normal bit for bit, or unused for a sphere or padding slot
 /// ([`BvhError::PrimitiveOutOfRange`] otherwise), so that the block tests find the same
 /// triangles the per-primitive tests would.
 ///
@@ -224,6 +224,13 @@ impl<const W: usize> SceneWideBvh<'_, W> {
                 // `lane` is None exactly for an unused lane (id u32::MAX).
                 if got != expected {
                     return Err(BvhError::PrimitiveOutOfRange);
+                }
+                // The stored normal is the one the scalar test computes, bit for bit.
+                if let Some((_, [a, b, c])) = block.lane(lane) {
+                    let want = crate::geometry::triangle_normal(a, b, c).map(bits);
+                    if block.lane_normal(lane).map(bits) != want {
+                        return Err(BvhError::PrimitiveOutOfRange);
+                    }
                 }
             }
         }
