@@ -955,6 +955,26 @@ fn assert_closest4_agrees<const W: usize>(scene: &Scene, bvh: WideBvh<'_, W>, ra
     }
 }
 
+/// An `any_hit` walk that never stops visits every blocker of `ray` (brute force's `want`,
+/// sorted) exactly once.
+fn assert_blockers_visited_once<const W: usize>(
+    scene: &Scene,
+    bvh: WideBvh<'_, W>,
+    ray: &Ray,
+    want: &[u32],
+) {
+    let mut seen = Vec::new();
+    bvh.any_hit(ray, |id| {
+        if scene.intersect(id, ray).is_some() {
+            seen.push(id);
+        }
+        false
+    })
+    .unwrap();
+    seen.sort_unstable();
+    assert_eq!(seen, want, "{W}-wide: every blocker visited once: {ray:?}");
+}
+
 /// `closest_triangle` / `occluded_triangles` over `Triangle4` blocks must equal brute force
 /// with the crate's watertight `ray_triangle`, to the bit (t, u, v, point, normal).
 fn assert_blocks_agree<const W: usize, const N: usize>(
@@ -1017,29 +1037,10 @@ fn bvh4_equals_brute_force() {
             assert_closest4_agrees(&scene, bvh, &ray);
             assert_closest4_agrees(&scene, bvh8, &ray);
             let want = scene.brute_hits(&ray);
-            let mut seen = Vec::new();
-            bvh8.any_hit(&ray, |id| {
-                if scene.intersect(id, &ray).is_some() {
-                    seen.push(id);
-                }
-                false
-            })
-            .unwrap();
-            seen.sort_unstable();
-            assert_eq!(seen, want, "8-wide: every blocker visited once: {ray:?}");
-            let want = scene.brute_hits(&ray);
             let got = bvh.any_hit(&ray, |id| scene.intersect(id, &ray).is_some());
             assert_eq!(got, Ok(!want.is_empty()), "{ray:?}");
-            let mut seen = Vec::new();
-            bvh.any_hit(&ray, |id| {
-                if scene.intersect(id, &ray).is_some() {
-                    seen.push(id);
-                }
-                false
-            })
-            .unwrap();
-            seen.sort_unstable();
-            assert_eq!(seen, want, "every blocker visited once: {ray:?}");
+            assert_blockers_visited_once(&scene, bvh, &ray, &want);
+            assert_blockers_visited_once(&scene, bvh8, &ray, &want);
             hits += !want.is_empty() as usize;
         }
     }

@@ -20,7 +20,7 @@ use argh::FromArgs;
 use contenders::{Contender, Nearest, ObvhsBvh2, ObvhsCwBvh, Whitted, WhittedWide};
 use rayon::prelude::*;
 use serde::Serialize;
-use whitted::bvh::{build_bvh, build_bvh4, build_bvh8, BuildQuality};
+use whitted::bvh::{build_bvh, build_bvh4, build_bvh8, BuildQuality, OwnedWideBvh, WideBuilder};
 use whitted::trace::Triangle;
 use whitted::Ray;
 
@@ -279,31 +279,17 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     );
     let cw_build = start.elapsed();
 
-    let start = Instant::now();
     // whitted's own 8- and 4-wide BVHs: obvhs PLOC (same preset, binary leaves of at most 4),
     // then the host-side collapse; the time counts both.
-    let owned4 = build_bvh4(&triangles, &[], BuildQuality::Medium);
-    let blocks = owned4.triangle_blocks(&triangles);
-    let build4 = start.elapsed();
-    owned4
-        .as_bvh4()
-        .validate(tris.len())
-        .expect("the 4-wide conversion is valid");
+    let (owned4, blocks, build4) = build_wide(&triangles, build_bvh4);
     let whitted4 = WhittedWide {
-        bvh: owned4.as_bvh4(),
+        bvh: owned4.as_wide(),
         blocks: &blocks,
     };
     let bvh4_bytes = owned4.memory_bytes();
-    let start = Instant::now();
-    let owned8 = build_bvh8(&triangles, &[], BuildQuality::Medium);
-    let blocks8 = owned8.triangle_blocks(&triangles);
-    let build8 = start.elapsed();
-    owned8
-        .as_bvh8()
-        .validate(tris.len())
-        .expect("the 8-wide conversion is valid");
+    let (owned8, blocks8, build8) = build_wide(&triangles, build_bvh8);
     let whitted8 = WhittedWide {
-        bvh: owned8.as_bvh8(),
+        bvh: owned8.as_wide(),
         blocks: &blocks8,
     };
     let whitted = Whitted { bvh, tris };
@@ -430,6 +416,23 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         }
     }
     rows
+}
+
+/// A wide BVH over `triangles` by `build` (Medium quality), its triangle blocks and the time
+/// both took; the conversion must validate.
+fn build_wide<const W: usize>(
+    triangles: &[[whitted::Vec3; 3]],
+    build: WideBuilder<W>,
+) -> (OwnedWideBvh<W>, Vec<whitted::Triangle4>, Duration) {
+    let start = Instant::now();
+    let owned = build(triangles, &[], BuildQuality::Medium);
+    let blocks = owned.triangle_blocks(triangles);
+    let time = start.elapsed();
+    owned
+        .as_wide()
+        .validate(triangles.len())
+        .expect("the wide conversion is valid");
+    (owned, blocks, time)
 }
 
 fn main() {

@@ -492,6 +492,17 @@ impl OwnedBvh8 {
     }
 }
 
+/// A wide BVH builder over triangle corners and spheres, as [`build_bvh4`] and [`build_bvh8`]
+/// are.
+///
+/// ```
+/// use whitted::bvh::{build_bvh8, BuildQuality, WideBuilder};
+/// let build: WideBuilder<8> = build_bvh8;
+/// assert!(build(&[], &[], BuildQuality::Fast).nodes.is_empty());
+/// ```
+pub type WideBuilder<const W: usize> =
+    fn(&[[Vec3; 3]], &[(Vec3, f32)], BuildQuality) -> OwnedWideBvh<W>;
+
 /// Builds a 4-wide BVH over triangles and spheres: obvhs's binary build of `quality`
 /// ([`build_bvh`](crate::bvh::build_bvh): same primitive ids, same primitives left out) with
 /// at most [`BVH4_LEAF_PRIMS`] (4) primitives per binary leaf instead of the preset's 8, then

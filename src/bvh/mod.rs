@@ -39,7 +39,7 @@ pub use build::{build_bvh, BuildQuality, OwnedBvh};
 #[cfg(feature = "obvhs")]
 pub use build4::{
     build_bvh4, build_bvh4_with_params, build_bvh8, OwnedBvh4, OwnedBvh8, OwnedWideBvh,
-    BVH4_LEAF_PRIMS,
+    WideBuilder, BVH4_LEAF_PRIMS,
 };
 pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
 pub use node4::{Bvh4Node, Bvh8Node, WideNode, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};

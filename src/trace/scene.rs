@@ -556,19 +556,13 @@ pub fn build_scene_bvh8(
     build_scene_wide(triangles, spheres, quality, crate::bvh::build_bvh8)
 }
 
-/// A wide BVH builder over corners and spheres ([`build_bvh4`](crate::bvh::build_bvh4),
-/// [`build_bvh8`](crate::bvh::build_bvh8)).
-#[cfg(feature = "obvhs")]
-type WideBuilder<const W: usize> =
-    fn(&[[Vec3; 3]], &[(Vec3, f32)], crate::bvh::BuildQuality) -> crate::bvh::OwnedWideBvh<W>;
-
 /// The `W`-wide BVH of a scene's primitives (ids as [`build_scene_bvh`]) and its blocks.
 #[cfg(feature = "obvhs")]
 fn build_scene_wide<const W: usize>(
     triangles: &[Triangle],
     spheres: &[Sphere],
     quality: crate::bvh::BuildQuality,
-    build: WideBuilder<W>,
+    build: crate::bvh::WideBuilder<W>,
 ) -> (crate::bvh::OwnedWideBvh<W>, std::vec::Vec<Triangle4>) {
     let tris: std::vec::Vec<[Vec3; 3]> = triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
     let sph: std::vec::Vec<(Vec3, f32)> = spheres.iter().map(|s| (s.center, s.radius)).collect();
