@@ -10,6 +10,12 @@
 //! With feature `obvhs` (std), [`build_bvh`] builds one from triangles and spheres and
 //! [`OwnedBvh::as_bvh`] lends obvhs's own node array to the kernel without copying.
 //!
+//! whitted's own wide BVHs ([`WideBvh`]: [`Bvh8`] and [`Bvh4`], files `wide_*.rs`) are
+//! converted once on the host from a binary one ([`build_bvh8`], [`OwnedWideBvh::from_bvh`]);
+//! their nodes hold 8 or 4 children's boxes in structure-of-arrays lanes (one 4-lane slab test
+//! per group of four, `lanes.rs`), and their leaves are whole [`Triangle4`](crate::Triangle4)
+//! blocks, with the same contract: validated in one pass, bounded and memory-safe on any input.
+//!
 //! ```
 //! use whitted::{bvh::{build_bvh, BuildQuality}, Ray, Vec3};
 //! let spheres = [(Vec3::new(0.0, 0.0, -4.0), 1.0)];
@@ -23,27 +29,27 @@
 mod aabb;
 #[cfg(feature = "obvhs")]
 mod build;
-#[cfg(feature = "obvhs")]
-mod build4;
 mod lanes;
 mod node;
-mod node4;
 mod traverse;
-mod traverse4;
 mod validate;
-mod validate4;
+#[cfg(feature = "obvhs")]
+mod wide_build;
+mod wide_node;
+mod wide_traverse;
+mod wide_validate;
 
 pub use aabb::{inv_dir, ray_aabb, SLAB_FAR_SCALE};
 #[cfg(feature = "obvhs")]
 pub use build::{build_bvh, BuildQuality, OwnedBvh};
+pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
+pub use traverse::{Bvh, PRUNE_MARGIN};
 #[cfg(feature = "obvhs")]
-pub use build4::{
+pub use wide_build::{
     build_bvh4, build_bvh4_with_params, build_bvh8, OwnedBvh4, OwnedBvh8, OwnedWideBvh,
     WideBuilder, BVH4_LEAF_PRIMS,
 };
-pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
-pub use node4::{Bvh4Node, Bvh8Node, WideNode, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};
-pub use traverse::{Bvh, PRUNE_MARGIN};
-pub use traverse4::{
+pub use wide_node::{Bvh4Node, Bvh8Node, WideNode, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};
+pub use wide_traverse::{
     Bvh4, Bvh4Stack, Bvh8, Bvh8Stack, WideBvh, WideStack, BVH4_STACK_SIZE, BVH8_STACK_SIZE,
 };

@@ -1,8 +1,11 @@
+//! Traversal of whitted's wide BVHs: the per-ray slab test over `W / 4` lane groups, the
+//! front-to-back walk with its fixed stack, and the triangle-block queries.
+
 use super::aabb::{inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 use super::lanes::F4;
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
-use super::node4::{WideNode, EMPTY_CHILD, EMPTY_SLOT};
 use super::traverse::{far_bound, widen_max, widen_min};
+use super::wide_node::{WideNode, EMPTY_CHILD, EMPTY_SLOT};
 use crate::geometry::Deferred;
 use crate::{Hit, Ray, Triangle4, WatertightRay};
 

@@ -1,6 +1,8 @@
+//! One-pass structural validation of a wide BVH.
+
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
-use super::node4::{WideNode, EMPTY_SLOT};
-use super::traverse4::{WideBvh, BVH8_STACK_SIZE};
+use super::wide_node::{WideNode, EMPTY_SLOT};
+use super::wide_traverse::{WideBvh, BVH8_STACK_SIZE};
 
 /// True if the box `(lo, hi)` lies inside `(plo, phi)` (NaN compares as inside; NaN boxes
 /// are reported on their own).

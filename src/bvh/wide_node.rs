@@ -1,4 +1,5 @@
-//! The node of whitted's own 4-wide BVH, converted once on the host from a binary one.
+//! The node of whitted's own wide BVHs (8 or 4 children), converted once on the host from a
+//! binary one.
 
 /// A child slot of a [`Bvh4Node`] that holds nothing (`child[i] == EMPTY_CHILD`,
 /// `count[i] == 0`, and the inverted infinite box of [`Bvh4Node::EMPTY`]).

@@ -1,4 +1,5 @@
-//! Host-side conversion of a binary BVH into whitted's own 4-wide BVH (feature `obvhs`, std).
+//! Host-side conversion of a binary BVH into whitted's own wide BVHs, 8 or 4 children a node
+//! (feature `obvhs`, std).
 //!
 //! The conversion is the standard collapse (Embree's and tinybvh's BVH4 conversion): a 4-wide
 //! node starts from a binary inner node's two children and repeatedly opens the inner child
@@ -9,9 +10,9 @@
 
 use super::build::{build_bvh_with_params, BuildQuality};
 use super::node::{BvhError, BvhNode};
-use super::node4::{WideNode, BVH4_WIDTH, EMPTY_SLOT};
 use super::traverse::Bvh;
-use super::traverse4::{Bvh4, Bvh8, WideBvh};
+use super::wide_node::{WideNode, BVH4_WIDTH, EMPTY_SLOT};
+use super::wide_traverse::{Bvh4, Bvh8, WideBvh};
 use crate::geometry::Triangle4;
 use glam::Vec3;
 use obvhs::BvhBuildParams;
