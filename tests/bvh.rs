@@ -491,17 +491,23 @@ fn unit_ray() -> Ray {
 /// t = 4 + id/1000" intersector (the nearest hit is the smallest reachable id) and returns their results (they must return, not panic or hang).
 type Queries = (Result<Option<(u32, Hit)>, BvhError>, Result<bool, BvhError>);
 
-fn run_queries(bvh: Bvh<'_>) -> Queries {
-    let ray = unit_ray();
-    let mut calls = 0usize;
-    let closest = bvh.closest_hit(&ray, |id, r| {
-        calls += 1;
+/// The intersector of the malformed-BVH queries: every primitive is hit at `t = 4 + id/1000`
+/// (so the nearest hit is the smallest reachable id), counting the calls in `calls`.
+fn hit_at_4_plus_id(calls: &mut usize) -> impl FnMut(u32, &Ray) -> Option<Hit> + '_ {
+    move |id, r| {
+        *calls += 1;
         let t = 4.0 + id as f32 * 1e-3;
         (t < r.t_max).then(|| Hit {
             t,
             ..Hit::default()
         })
-    });
+    }
+}
+
+fn run_queries(bvh: Bvh<'_>) -> Queries {
+    let ray = unit_ray();
+    let mut calls = 0usize;
+    let closest = bvh.closest_hit(&ray, hit_at_4_plus_id(&mut calls));
     let bound = bvh.nodes.len() * bvh.primitive_indices.len().max(1);
     assert!(calls <= bound, "{calls} intersect calls > {bound}");
     let any = bvh.any_hit(&ray, |_| false);
@@ -1133,14 +1139,7 @@ fn node_w<const W: usize>(children: &[(u32, u32)]) -> WideNode<W> {
 fn run_queries4(bvh: Bvh4<'_>, blocks: &[Triangle4]) -> [Result<bool, BvhError>; 4] {
     let ray = unit_ray();
     let mut calls = 0usize;
-    let closest = bvh.closest_hit(&ray, |id, r| {
-        calls += 1;
-        let t = 4.0 + id as f32 * 1e-3;
-        (t < r.t_max).then(|| Hit {
-            t,
-            ..Hit::default()
-        })
-    });
+    let closest = bvh.closest_hit(&ray, hit_at_4_plus_id(&mut calls));
     let bound = 4 * bvh.nodes.len() * bvh.primitive_indices.len().max(1);
     assert!(calls <= bound, "{calls} intersect calls > {bound}");
     [

@@ -43,6 +43,7 @@ pub use aabb::{inv_dir, ray_aabb, SLAB_FAR_SCALE};
 #[cfg(feature = "obvhs")]
 pub use build::{build_bvh, BuildQuality, OwnedBvh};
 pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
+pub(crate) use traverse::closest_step;
 pub use traverse::{Bvh, PRUNE_MARGIN};
 #[cfg(feature = "obvhs")]
 pub use wide_build::{

@@ -193,15 +193,8 @@ impl<'a> Bvh<'a> {
     ) -> Result<Option<(u32, Hit)>, BvhError> {
         let mut best: Option<(u32, Hit)> = None;
         let mut probe = *ray;
-        let t_min = ray.t_min;
         self.walk(ray, |prim, t_max| {
-            probe.t_max = *t_max;
-            if let Some(hit) = intersect(prim, &probe) {
-                if hit.t > t_min && hit.t < *t_max {
-                    *t_max = hit.t;
-                    best = Some((prim, hit));
-                }
-            }
+            closest_step(prim, &mut probe, t_max, &mut best, &mut intersect);
             false
         })?;
         Ok(best)
@@ -263,6 +256,27 @@ pub(super) fn widen_max(t: f32) -> f32 {
         t * (1.0 + PRUNE_MARGIN)
     } else {
         t * (1.0 - PRUNE_MARGIN)
+    }
+}
+
+/// One primitive of a closest-hit walk (binary, wide, and the trace's slot loops):
+/// `intersect(prim, probe)` with `probe.t_max` set to the nearest hit so far `t_max`; a hit
+/// strictly inside `(probe.t_min, t_max)` becomes the nearest (so on equal `t` the first
+/// visited wins).
+#[inline(always)]
+pub(crate) fn closest_step(
+    prim: u32,
+    probe: &mut Ray,
+    t_max: &mut f32,
+    best: &mut Option<(u32, Hit)>,
+    intersect: impl FnOnce(u32, &Ray) -> Option<Hit>,
+) {
+    probe.t_max = *t_max;
+    if let Some(hit) = intersect(prim, probe) {
+        if hit.t > probe.t_min && hit.t < *t_max {
+            *t_max = hit.t;
+            *best = Some((prim, hit));
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 use super::aabb::{inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 use super::lanes::F4;
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
-use super::traverse::{far_bound, widen_max, widen_min};
+use super::traverse::{closest_step, far_bound, widen_max, widen_min};
 use super::wide_node::{WideNode, EMPTY_CHILD, EMPTY_SLOT};
 use crate::geometry::Deferred;
 use crate::{Hit, Ray, Triangle4, WatertightRay};
@@ -263,11 +263,12 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// The children of a node are visited nearest entry first (ties: lower child index
     /// first); a pending child whose entry lies beyond the shrunk `t_max` is dropped. Bounded
     /// on any input: at most `nodes.len()` inner-node visits (then [`BvhError::Cycle`]), a
-    /// fixed stack of [`BVH4_STACK_SIZE`] entries (then [`BvhError::StackOverflow`]), every
+    /// fixed stack of [`BVH4_STACK_SIZE`] or [`BVH8_STACK_SIZE`] entries by the width (then [`BvhError::StackOverflow`]), every
     /// index checked. `Ok(false)` for an empty BVH or an invalid ray ([`Ray::is_valid`]).
     ///
-    /// This makes a fresh [`Bvh4Stack`] (2.3 KB to initialise); a loop over many rays should
-    /// make one and call [`Bvh4::visit_leaves_with`].
+    /// This makes a fresh stack ([`Bvh4Stack`], 2.3 KB to initialise, or [`Bvh8Stack`],
+    /// 5.3 KB, by the width); a loop over many rays should make one and call
+    /// [`WideBvh::visit_leaves_with`].
     ///
     /// ```
     /// use whitted::{bvh::{Bvh4, Bvh4Node}, Ray, Vec3};
@@ -285,9 +286,24 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     pub fn visit_leaves<F: FnMut(u32, u32, &mut f32) -> bool>(
         &self,
         ray: &Ray,
+        mut on_leaf: F,
+    ) -> Result<bool, BvhError> {
+        self.walk_fresh::<true, _>(ray, |first, count, t_max| Ok(on_leaf(first, count, t_max)))
+    }
+
+    /// [`WideBvh::walk`] on a fresh stack of the size this width needs: [`Bvh4Stack`] up to 4
+    /// children, [`Bvh8Stack`] above (the branch is decided at compile time).
+    #[inline(always)]
+    fn walk_fresh<const ORDERED: bool, F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>>(
+        &self,
+        ray: &Ray,
         on_leaf: F,
     ) -> Result<bool, BvhError> {
-        self.visit_leaves_with(&mut Bvh8Stack::new(), ray, on_leaf)
+        if W <= 4 {
+            self.walk::<ORDERED, BVH4_STACK_SIZE, F>(&mut Bvh4Stack::new(), ray, on_leaf)
+        } else {
+            self.walk::<ORDERED, BVH8_STACK_SIZE, F>(&mut Bvh8Stack::new(), ray, on_leaf)
+        }
     }
 
     /// [`Bvh4::visit_leaves`] on a caller-owned stack (its contents on entry do not matter).
@@ -493,26 +509,14 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     ) -> Result<Option<(u32, Hit)>, BvhError> {
         let mut best: Option<(u32, Hit)> = None;
         let mut probe = *ray;
-        let t_min = ray.t_min;
-        self.walk::<true, BVH8_STACK_SIZE, _>(
-            &mut Bvh8Stack::new(),
-            ray,
-            |first, count, t_max| {
-                for &prim in self.leaf_slots(first, count)? {
-                    if prim == EMPTY_SLOT {
-                        continue;
-                    }
-                    probe.t_max = *t_max;
-                    if let Some(hit) = intersect(prim, &probe) {
-                        if hit.t > t_min && hit.t < *t_max {
-                            *t_max = hit.t;
-                            best = Some((prim, hit));
-                        }
-                    }
+        self.walk_fresh::<true, _>(ray, |first, count, t_max| {
+            for &prim in self.leaf_slots(first, count)? {
+                if prim != EMPTY_SLOT {
+                    closest_step(prim, &mut probe, t_max, &mut best, &mut intersect);
                 }
-                Ok(false)
-            },
-        )?;
+            }
+            Ok(false)
+        })?;
         Ok(best)
     }
 
@@ -532,7 +536,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         mut visit: F,
     ) -> Result<bool, BvhError> {
-        self.walk::<false, BVH8_STACK_SIZE, _>(&mut Bvh8Stack::new(), ray, |first, count, _| {
+        self.walk_fresh::<false, _>(ray, |first, count, _| {
             let slots = self.leaf_slots(first, count)?;
             Ok(slots.iter().any(|&p| p != EMPTY_SLOT && visit(p)))
         })
@@ -577,7 +581,11 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
-        self.closest_triangle_with(&mut Bvh8Stack::new(), ray, blocks)
+        if W <= 4 {
+            self.closest_triangle_with(&mut Bvh4Stack::new(), ray, blocks)
+        } else {
+            self.closest_triangle_with(&mut Bvh8Stack::new(), ray, blocks)
+        }
     }
 
     /// [`Bvh4::closest_triangle`] on a caller-owned stack, reused across rays.
@@ -670,7 +678,11 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// assert_eq!(bvh.occluded_triangles(&Ray::segment(o, -Vec3::Z, 0.0, 1.5), &blocks), Ok(false));
     /// ```
     pub fn occluded_triangles(&self, ray: &Ray, blocks: &[Triangle4]) -> Result<bool, BvhError> {
-        self.occluded_triangles_with(&mut Bvh8Stack::new(), ray, blocks)
+        if W <= 4 {
+            self.occluded_triangles_with(&mut Bvh4Stack::new(), ray, blocks)
+        } else {
+            self.occluded_triangles_with(&mut Bvh8Stack::new(), ray, blocks)
+        }
     }
 
     /// [`Bvh4::occluded_triangles`] on a caller-owned stack, reused across rays.

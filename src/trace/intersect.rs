@@ -129,8 +129,8 @@ fn block_tested(s: &Scene<'_>, opts: &TraceOptions) -> bool {
     !s.triangles.is_empty() && opts.triangle_test == TriangleTest::Watertight
 }
 
-/// Slot `id` against `probe` (whose `t_max` becomes the nearest hit so far): the per-slot
-/// step of [`Bvh4::closest_hit`](crate::bvh::Bvh4::closest_hit).
+/// Slot `id` against `probe` (whose `t_max` becomes the nearest hit so far): the closest-hit
+/// walks' per-primitive step ([`closest_step`](crate::bvh::closest_step)) on the scene's primitives.
 #[inline(always)]
 fn closest_slot(
     prims: &Primitives<'_, '_>,
@@ -139,13 +139,7 @@ fn closest_slot(
     t_max: &mut f32,
     best: &mut Option<(u32, Hit)>,
 ) {
-    probe.t_max = *t_max;
-    if let Some(hit) = prims.hit(id, probe) {
-        if hit.t > probe.t_min && hit.t < *t_max {
-            *t_max = hit.t;
-            *best = Some((id, hit));
-        }
-    }
+    crate::bvh::closest_step(id, probe, t_max, best, |id, r| prims.hit(id, r));
 }
 
 /// The nearest BVH primitive along `ray` through the wide BVH: triangles four at a time
