@@ -120,6 +120,80 @@ mod imp {
 
 pub(crate) use imp::F4;
 
+/// Eight f32 lanes in one AVX register, for the 8-wide slab test on x86 CPUs that have AVX,
+/// chosen at run time ([`Avx::detect`]): the same single IEEE operations as [`F4`]
+/// (`VMAXPS`/`VMINPS` are `MAXPS`/`MINPS` on eight lanes, NaN and equal operands included),
+/// so the results are the bits of two `F4` halves.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+pub(crate) mod avx {
+    #[cfg(target_arch = "x86")]
+    use core::arch::x86::*;
+    #[cfg(target_arch = "x86_64")]
+    use core::arch::x86_64::*;
+
+    cpufeatures::new!(cpuid_avx, "avx");
+
+    /// Proof that the running CPU (and its OS) supports AVX: only [`Avx::detect`] makes one,
+    /// and every [`F8`] is made from one, which is what makes their intrinsics sound.
+    #[derive(Clone, Copy)]
+    pub(crate) struct Avx(());
+
+    impl Avx {
+        /// `Some` when the CPU and OS support AVX (CPUID and XGETBV, read once and cached).
+        #[inline]
+        pub(crate) fn detect() -> Option<Self> {
+            cpuid_avx::get().then_some(Self(()))
+        }
+    }
+
+    /// Eight f32 lanes (an AVX register).
+    #[derive(Clone, Copy)]
+    pub(crate) struct F8(__m256);
+
+    // SAFETY (every `unsafe` below): an `F8` is only made by `load` or `splat`, which take an
+    // `Avx` token, so AVX is available whenever one exists; the loads and stores go through
+    // references to `[f32; 8]`, valid for 32 bytes (unaligned access instructions).
+    impl F8 {
+        #[inline(always)]
+        pub(crate) fn load(_: Avx, a: &[f32; 8]) -> Self {
+            Self(unsafe { _mm256_loadu_ps(a.as_ptr()) })
+        }
+        #[inline(always)]
+        pub(crate) fn splat(_: Avx, x: f32) -> Self {
+            Self(unsafe { _mm256_set1_ps(x) })
+        }
+        #[inline(always)]
+        pub(crate) fn to_array(self) -> [f32; 8] {
+            let mut out = [0.0f32; 8];
+            unsafe { _mm256_storeu_ps(out.as_mut_ptr(), self.0) };
+            out
+        }
+        #[inline(always)]
+        pub(crate) fn sub(self, b: Self) -> Self {
+            Self(unsafe { _mm256_sub_ps(self.0, b.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn mul(self, b: Self) -> Self {
+            Self(unsafe { _mm256_mul_ps(self.0, b.0) })
+        }
+        /// Lane-wise `if self > b { self } else { b }`.
+        #[inline(always)]
+        pub(crate) fn max_or(self, b: Self) -> Self {
+            Self(unsafe { _mm256_max_ps(self.0, b.0) })
+        }
+        /// Lane-wise `if self < b { self } else { b }`.
+        #[inline(always)]
+        pub(crate) fn min_or(self, b: Self) -> Self {
+            Self(unsafe { _mm256_min_ps(self.0, b.0) })
+        }
+        /// Bit `i` set where `self[i] <= b[i]` (false for NaN, as `CMPLEPS`).
+        #[inline(always)]
+        pub(crate) fn le_mask(self, b: Self) -> u32 {
+            (unsafe { _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(self.0, b.0)) }) as u32
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::F4;
@@ -167,6 +241,50 @@ mod tests {
                 F4::splat(a[0]).to_array().map(f32::to_bits),
                 [a[0].to_bits(); 4]
             );
+        }
+    }
+
+    /// The AVX lanes equal two SSE/portable halves bit for bit (on a CPU with AVX; elsewhere
+    /// there is nothing to compare).
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[test]
+    fn avx_lanes_match_two_four_lane_halves_bit_for_bit() {
+        use super::avx::{Avx, F8};
+        let Some(avx) = Avx::detect() else {
+            return;
+        };
+        let mut draw = special_values(0xa7c8);
+        for _ in 0..20_000 {
+            let a: [f32; 8] = core::array::from_fn(|_| draw());
+            let b: [f32; 8] = core::array::from_fn(|_| draw());
+            let (fa, fb) = (F8::load(avx, &a), F8::load(avx, &b));
+            let bits = |x: [f32; 8]| x.map(f32::to_bits);
+            let halves = |op: fn(F4, F4) -> F4| -> [u32; 8] {
+                let lo = op(
+                    F4::load(&[a[0], a[1], a[2], a[3]]),
+                    F4::load(&[b[0], b[1], b[2], b[3]]),
+                );
+                let hi = op(
+                    F4::load(&[a[4], a[5], a[6], a[7]]),
+                    F4::load(&[b[4], b[5], b[6], b[7]]),
+                );
+                let (lo, hi) = (lo.to_array(), hi.to_array());
+                core::array::from_fn(|i| if i < 4 { lo[i] } else { hi[i - 4] }.to_bits())
+            };
+            assert_eq!(bits(fa.max_or(fb).to_array()), halves(F4::max_or));
+            assert_eq!(bits(fa.min_or(fb).to_array()), halves(F4::min_or));
+            assert_eq!(bits(fa.sub(fb).to_array()), halves(F4::sub));
+            assert_eq!(bits(fa.mul(fb).to_array()), halves(F4::mul));
+            let le = |i: usize| {
+                F4::load(&[a[i], a[i + 1], a[i + 2], a[i + 3]]).le_mask(F4::load(&[
+                    b[i],
+                    b[i + 1],
+                    b[i + 2],
+                    b[i + 3],
+                ]))
+            };
+            assert_eq!(fa.le_mask(fb), le(0) | le(4) << 4);
+            assert_eq!(bits(F8::splat(avx, a[0]).to_array()), [a[0].to_bits(); 8]);
         }
     }
 }

@@ -2,6 +2,8 @@
 //! front-to-back walk with its fixed stack, and the triangle-block queries.
 
 use super::aabb::{inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+use super::lanes::avx::{Avx, F8};
 use super::lanes::F4;
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
 use super::traverse::{closest_step, far_bound, widen_max, widen_min};
@@ -64,7 +66,10 @@ pub type Bvh4<'a> = WideBvh<'a, 4>;
 
 /// A borrowed 8-wide BVH: [`WideBvh`] over [`Bvh8Node`](crate::bvh::Bvh8Node)s, as
 /// [`OwnedBvh8`](crate::bvh::OwnedBvh8) converts it. The same queries as [`Bvh4`]: each node
-/// visit runs two 4-lane slab tests, for half the tree depth.
+/// visit runs two 4-lane slab tests, for half the tree depth. On x86 CPUs with AVX (detected
+/// at run time, once) the block queries [`WideBvh::closest_triangle_with`] and
+/// [`WideBvh::occluded_triangles_with`] run a build of the walk for AVX that tests all eight
+/// lanes at once: the same IEEE operations per lane, so the same results to the bit.
 ///
 /// ```
 /// use whitted::bvh::{Bvh8, Bvh8Node};
@@ -194,7 +199,7 @@ impl SlabRay4 {
     /// A `W`-wide node is tested as `W / 4` independent groups of four lanes (`W` must be a
     /// multiple of 4, at most 32: checked at compile time).
     #[inline(always)]
-    fn test<const W: usize>(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
+    fn test_groups<const W: usize>(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
         const { assert!(W % 4 == 0 && W > 0 && W <= 32) };
         let planes = [&node.min, &node.max];
         let mut mask = 0u32;
@@ -233,6 +238,115 @@ impl SlabRay4 {
         }
         (mask, t_entry)
     }
+}
+
+/// The per-ray slab test of a `W`-wide walk: [`SlabRay4`] (four-lane groups: SSE2, NEON or
+/// scalar) or, on x86 CPUs with AVX, [`SlabRay8`] (eight-lane groups). Both decide every lane
+/// exactly as [`ray_aabb`](crate::bvh::ray_aabb) does and return the same entry bits.
+pub(crate) trait SlabTest<const W: usize>: Copy {
+    /// The bitmask of the children's boxes the segment `(t_min, t_max)` (widened far end
+    /// `t_wide`) overlaps, and their entry distances.
+    fn test(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]);
+}
+
+impl<const W: usize> SlabTest<W> for SlabRay4 {
+    #[inline(always)]
+    fn test(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
+        self.test_groups(node, t_wide)
+    }
+}
+
+/// [`SlabRay4`] with eight lanes per group (AVX), for widths that are multiples of 8: the same
+/// operations in the same order on each lane, so the same decisions and entry bits.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[derive(Clone, Copy)]
+pub(crate) struct SlabRay8 {
+    origin: [F8; 3],
+    inv: [F8; 3],
+    negative: [bool; 3],
+    t_min: F8,
+    avx: Avx,
+    /// The four-lane test, for widths that are not a multiple of 8 (the dispatch never makes
+    /// a `SlabRay8` for them; for the others this is never read, and optimised away).
+    quad: SlabRay4,
+}
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+impl SlabRay8 {
+    #[inline(always)]
+    pub(crate) fn new(avx: Avx, ray: &Ray) -> Self {
+        let inv = inv_dir(ray.dir);
+        let o = ray.origin;
+        let splat = |x: f32| F8::splat(avx, x);
+        Self {
+            origin: [splat(o.x), splat(o.y), splat(o.z)],
+            inv: [splat(inv.x), splat(inv.y), splat(inv.z)],
+            negative: [
+                inv.x.is_sign_negative(),
+                inv.y.is_sign_negative(),
+                inv.z.is_sign_negative(),
+            ],
+            t_min: splat(widen_min(ray.t_min)),
+            avx,
+            quad: SlabRay4::new(ray),
+        }
+    }
+}
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+impl<const W: usize> SlabTest<W> for SlabRay8 {
+    /// [`SlabRay4::test_groups`] on groups of eight lanes (on four for a width that is not a
+    /// multiple of 8).
+    #[inline(always)]
+    fn test(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
+        if W % 8 != 0 {
+            return self.quad.test_groups(node, t_wide);
+        }
+        const { assert!(W <= 32) };
+        let planes = [&node.min, &node.max];
+        let mut mask = 0u32;
+        let mut t_entry = [0.0f32; W];
+        for group in 0..W / 8 {
+            let lanes = 8 * group..8 * group + 8;
+            let mut t0 = self.t_min;
+            let mut t1 = F8::splat(self.avx, t_wide);
+            for axis in 0..3 {
+                let (Some(o), Some(inv), Some(&neg)) = (
+                    self.origin.get(axis),
+                    self.inv.get(axis),
+                    self.negative.get(axis),
+                ) else {
+                    continue;
+                };
+                let (entry, exit) = (planes[usize::from(neg)], planes[usize::from(!neg)]);
+                let (Some(entry), Some(exit)) = (
+                    entry.get(axis).and_then(|p| eight(p, lanes.clone())),
+                    exit.get(axis).and_then(|p| eight(p, lanes.clone())),
+                ) else {
+                    continue;
+                };
+                let near = F8::load(self.avx, entry).sub(*o).mul(*inv);
+                let far = F8::load(self.avx, exit).sub(*o).mul(*inv);
+                t0 = near.max_or(t0);
+                t1 = far.min_or(t1);
+            }
+            let t1 = t1
+                .mul(F8::splat(self.avx, SLAB_FAR_SCALE))
+                .max_or(t1.mul(F8::splat(self.avx, SLAB_FAR_SCALE_NEG)));
+            mask |= t0.le_mask(t1) << (8 * group);
+            if let Some(out) = t_entry.get_mut(lanes) {
+                out.copy_from_slice(&t0.to_array());
+            }
+        }
+        (mask, t_entry)
+    }
+}
+
+/// Lanes `lanes` (eight of them) of a row of `W` lanes.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[inline(always)]
+fn eight<const W: usize>(row: &[f32; W], lanes: core::ops::Range<usize>) -> Option<&[f32; 8]> {
+    row.get(lanes).and_then(|s| s.try_into().ok())
 }
 
 /// Lanes `lanes` (four of them) of a row of `W` lanes.
@@ -346,13 +460,29 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         &self,
         stack: &mut WideStack<N>,
         ray: &Ray,
+        on_leaf: F,
+    ) -> Result<bool, BvhError> {
+        self.walk_slab::<ORDERED, N, _, F>(stack, ray, SlabRay4::new(ray), on_leaf)
+    }
+
+    /// [`WideBvh::walk`] with the slab test `slab` (made from `ray`).
+    #[inline(always)]
+    pub(crate) fn walk_slab<
+        const ORDERED: bool,
+        const N: usize,
+        S: SlabTest<W>,
+        F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
+    >(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        slab: S,
         mut on_leaf: F,
     ) -> Result<bool, BvhError> {
         if self.nodes.is_empty() || !ray.is_valid() {
             return Ok(false);
         }
         let stack = &mut stack.entries;
-        let slab = SlabRay4::new(ray);
         let mut t_max = ray.t_max;
         // The padded far bound of the stack pops, and the widened one of the box tests.
         let mut t_far = far_bound(t_max);
@@ -407,52 +537,40 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                         (child, count) = (p.child, p.count);
                         continue;
                     }
-                    if rest & (rest - 1) == 0 {
-                        // Two children hit (the common case): one comparison orders them (ties:
-                        // the lower child index first, as in the sort below).
-                        let (a, b) = (at(first), at(rest.trailing_zeros() as usize));
-                        let (near, far) = if b.t_entry < a.t_entry {
-                            (b, a)
-                        } else {
-                            (a, b)
-                        };
-                        let slot = stack.get_mut(len).ok_or(BvhError::StackOverflow)?;
-                        *slot = far;
-                        len += 1;
-                        (child, count) = (near.child, near.count);
-                        continue;
-                    }
-                    // The hit children, sorted by entry distance (insertion sort of <= 4;
-                    // strict comparison keeps lower child indices first on ties).
-                    let mut sorted = [at(first); W];
-                    let mut n = 1usize;
+                    // Two or more children hit: keep the nearest in hand and insert the others
+                    // into the top of the stack, farthest deepest, so that they pop nearest
+                    // first (ties: lower child index first). Children arrive in index order,
+                    // so a newcomer goes below every pending sibling with `t_entry <=` its
+                    // own; a nearest that a newcomer displaces goes on top (every pending
+                    // sibling is at least as far, and any equal one has a higher index).
+                    let base = len;
+                    let mut near = at(first);
                     let mut more = rest;
                     while more != 0 {
-                        let p = at(more.trailing_zeros() as usize);
+                        let mut p = at(more.trailing_zeros() as usize);
                         more &= more - 1;
-                        let mut j = n;
-                        while let Some(prev) = j.checked_sub(1).and_then(|k| sorted.get(k)) {
-                            if prev.t_entry <= p.t_entry {
-                                break;
+                        if p.t_entry < near.t_entry {
+                            core::mem::swap(&mut p, &mut near);
+                            *stack.get_mut(len).ok_or(BvhError::StackOverflow)? = p;
+                        } else {
+                            let seg = stack.get_mut(base..=len).ok_or(BvhError::StackOverflow)?;
+                            let mut k = seg.len() - 1;
+                            while let Some(&prev) = k.checked_sub(1).and_then(|j| seg.get(j)) {
+                                if prev.t_entry > p.t_entry {
+                                    break;
+                                }
+                                if let Some(s) = seg.get_mut(k) {
+                                    *s = prev;
+                                }
+                                k -= 1;
                             }
-                            let prev = *prev;
-                            if let Some(s) = sorted.get_mut(j) {
-                                *s = prev;
+                            if let Some(s) = seg.get_mut(k) {
+                                *s = p;
                             }
-                            j -= 1;
                         }
-                        if let Some(s) = sorted.get_mut(j) {
-                            *s = p;
-                        }
-                        n += 1;
-                    }
-                    // Push the farther ones (farthest first), descend into the nearest.
-                    for p in sorted.iter().take(n).skip(1).rev() {
-                        let slot = stack.get_mut(len).ok_or(BvhError::StackOverflow)?;
-                        *slot = *p;
                         len += 1;
                     }
-                    (child, count) = (sorted[0].child, sorted[0].count);
+                    (child, count) = (near.child, near.count);
                     continue;
                 }
             }
@@ -606,12 +724,44 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        if W % 8 == 0 {
+            if let Some(avx) = Avx::detect() {
+                // SAFETY: `detect` found AVX on this CPU.
+                return unsafe { self.closest_triangle_avx(avx, stack, ray, blocks) };
+            }
+        }
+        self.closest_triangle_slab(stack, ray, blocks, SlabRay4::new(ray))
+    }
+
+    /// [`WideBvh::closest_triangle_with`] compiled for AVX, with the 8-lane slab test.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx")]
+    fn closest_triangle_avx<const N: usize>(
+        &self,
+        avx: Avx,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        self.closest_triangle_slab(stack, ray, blocks, SlabRay8::new(avx, ray))
+    }
+
+    /// The body of [`WideBvh::closest_triangle_with`] with the slab test `slab`.
+    #[inline(always)]
+    fn closest_triangle_slab<const N: usize, S: SlabTest<W>>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+        slab: S,
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
         // The watertight set-up, once per ray, and only for rays that reach a leaf.
         let mut pre: Option<WatertightRay> = None;
         // The nearest candidate so far, its normal and point not yet computed (one per query).
         let mut best: Option<(&Triangle4, Deferred)> = None;
         let mut probe = *ray;
-        self.walk::<true, N, _>(stack, ray, |first, count, t_max| {
+        self.walk_slab::<true, N, _, _>(stack, ray, slab, |first, count, t_max| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
             let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             for block in leaf {
@@ -702,8 +852,40 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<bool, BvhError> {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        if W % 8 == 0 {
+            if let Some(avx) = Avx::detect() {
+                // SAFETY: `detect` found AVX on this CPU.
+                return unsafe { self.occluded_triangles_avx(avx, stack, ray, blocks) };
+            }
+        }
+        self.occluded_triangles_slab(stack, ray, blocks, SlabRay4::new(ray))
+    }
+
+    /// [`WideBvh::occluded_triangles_with`] compiled for AVX, with the 8-lane slab test.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx")]
+    fn occluded_triangles_avx<const N: usize>(
+        &self,
+        avx: Avx,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<bool, BvhError> {
+        self.occluded_triangles_slab(stack, ray, blocks, SlabRay8::new(avx, ray))
+    }
+
+    /// The body of [`WideBvh::occluded_triangles_with`] with the slab test `slab`.
+    #[inline(always)]
+    fn occluded_triangles_slab<const N: usize, S: SlabTest<W>>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+        slab: S,
+    ) -> Result<bool, BvhError> {
         let mut pre: Option<WatertightRay> = None;
-        self.walk::<false, N, _>(stack, ray, |first, count, _| {
+        self.walk_slab::<false, N, _, _>(stack, ray, slab, |first, count, _| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
             let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             Ok(leaf.iter().any(|b| b.any(pre, ray)))
@@ -836,6 +1018,18 @@ mod tests {
             let (mask, t0) = slab.test(&node8, widen_max(t_max));
             // The 4-wide node holds the first four boxes: the same lanes, the same bits.
             assert_eq!(mask4, mask & 0xf);
+            // The AVX test of the 8-wide node: the same lanes, the same bits.
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            if let Some(avx) = Avx::detect() {
+                let (mask8, t8) = SlabRay8::new(avx, &ray).test(&node8, widen_max(t_max));
+                assert_eq!(mask8, mask);
+                assert_eq!(t8.map(f32::to_bits), t0.map(f32::to_bits));
+                let (mask8_4, t8_4) = SlabRay8::new(avx, &ray).test(&node, widen_max(t_max));
+                assert_eq!(
+                    (mask8_4, t8_4.map(f32::to_bits)),
+                    (mask4, t4.map(f32::to_bits))
+                );
+            }
             assert_eq!(t4.map(f32::to_bits), [0, 1, 2, 3].map(|i| t0[i].to_bits()));
             for (i, &(lo, hi)) in boxes.iter().enumerate() {
                 let expected = ray_aabb(
@@ -857,5 +1051,60 @@ mod tests {
             }
         }
         assert!(compared > 80_000 && hits > 2_000, "{compared} {hits}");
+    }
+
+    /// On a CPU with AVX, the 8-wide block queries run the AVX walk; they return the same
+    /// hits, bit for bit, as the four-lane walk over the same tree, on rays from everywhere
+    /// (inside the mesh, far away, axis-aligned, grazing, degenerate).
+    #[cfg(all(feature = "obvhs", any(target_arch = "x86", target_arch = "x86_64")))]
+    #[test]
+    fn avx_block_queries_equal_the_four_lane_walk_bit_for_bit() {
+        use crate::bvh::{build_bvh8, BuildQuality};
+        if Avx::detect().is_none() {
+            return;
+        }
+        let mut state = 0x853c_49e6_748f_ea9bu64;
+        let mut unit = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut tris = Vec::new();
+        for _ in 0..3000 {
+            let c = Vec3::new(unit(), unit(), unit()) * 20.0 - 10.0;
+            let e = |u: &mut dyn FnMut() -> f32| (Vec3::new(u(), u(), u()) - 0.5) * 3.0;
+            tris.push([c, c + e(&mut unit), c + e(&mut unit)]);
+        }
+        let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
+        let blocks = owned.triangle_blocks(&tris);
+        let bvh = owned.as_bvh8();
+        let mut stack = Bvh8Stack::new();
+        let (mut hits, mut blocked) = (0, 0);
+        for i in 0..20_000 {
+            let o = Vec3::new(unit(), unit(), unit()) * 40.0 - 20.0;
+            let mut d = Vec3::new(unit(), unit(), unit()) - 0.5;
+            if i % 7 == 0 {
+                d = Vec3::new(d.x, 0.0, -0.0); // axis-aligned, signed zeros
+            }
+            let ray = Ray::segment(o, d, 0.0, if i % 3 == 0 { 15.0 } else { f32::INFINITY });
+            let four = bvh.closest_triangle_slab(&mut stack, &ray, &blocks, SlabRay4::new(&ray));
+            let fast = bvh.closest_triangle_with(&mut stack, &ray, &blocks);
+            let bits = |r: Result<Option<(u32, Hit)>, BvhError>| {
+                r.map(|h| {
+                    h.map(|(id, h)| (id, h.t.to_bits(), h.point.to_array().map(f32::to_bits)))
+                })
+            };
+            assert_eq!(bits(fast), bits(four), "{ray:?}");
+            hits += matches!(four, Ok(Some(_))) as usize;
+            let four = bvh.occluded_triangles_slab(&mut stack, &ray, &blocks, SlabRay4::new(&ray));
+            assert_eq!(
+                bvh.occluded_triangles_with(&mut stack, &ray, &blocks),
+                four,
+                "{ray:?}"
+            );
+            blocked += (four == Ok(true)) as usize;
+        }
+        assert!(hits > 3_000 && blocked > 3_000, "{hits} {blocked}");
     }
 }
