@@ -89,6 +89,24 @@ impl<const W: usize> Default for WideNode<W> {
 }
 
 impl<const W: usize> WideNode<W> {
+    /// The node as eight rows of `W` lanes: `min` x, y, z (rows 0-2), `max` x, y, z (rows
+    /// 3-5), then `child` and `count` as f32 bit patterns (rows 6, 7). The slab test picks a
+    /// ray's entry and exit planes as row numbers chosen once per ray, which costs an address
+    /// offset per plane instead of a select.
+    #[inline(always)]
+    pub(crate) fn rows(&self) -> &[[f32; W]; 8] {
+        const {
+            assert!(core::mem::size_of::<Self>() == 8 * 4 * W);
+            assert!(core::mem::offset_of!(Self, max) == 3 * 4 * W);
+            assert!(core::mem::offset_of!(Self, child) == 6 * 4 * W);
+        };
+        // SAFETY: `Self` is `repr(C)`: six `[f32; W]` rows and two `[u32; W]` rows, with no
+        // padding (asserted above: the size is exactly eight rows of 4-byte lanes), so it is
+        // valid for reads as `[[f32; W]; 8]` (align 4 <= 64); every bit pattern is a valid f32,
+        // and the borrow keeps `self` immutable for the result's lifetime.
+        unsafe { &*(self as *const Self).cast::<[[f32; W]; 8]>() }
+    }
+
     /// A node with no children (inverted boxes: `+inf` minima, `-inf` maxima).
     ///
     /// ```

@@ -156,8 +156,10 @@ impl<const N: usize> Default for WideStack<N> {
 struct SlabRay4 {
     origin: [F4; 3],
     inv: [F4; 3],
-    /// Per axis: `1 / d` is negative, so the entry plane is the box maximum.
-    negative: [bool; 3],
+    /// Per axis: the node row ([`WideNode::rows`]) of the entry plane (the box minimum, or the
+    /// maximum when `1 / d` is negative) and of the exit plane.
+    entry: [usize; 3],
+    exit: [usize; 3],
     /// `t_min` widened by [`PRUNE_MARGIN`](crate::bvh::PRUNE_MARGIN).
     t_min: F4,
 }
@@ -170,11 +172,8 @@ impl SlabRay4 {
         Self {
             origin: [F4::splat(o.x), F4::splat(o.y), F4::splat(o.z)],
             inv: [F4::splat(inv.x), F4::splat(inv.y), F4::splat(inv.z)],
-            negative: [
-                inv.x.is_sign_negative(),
-                inv.y.is_sign_negative(),
-                inv.z.is_sign_negative(),
-            ],
+            entry: planes(inv).0,
+            exit: planes(inv).1,
             t_min: F4::splat(widen_min(ray.t_min)),
         }
     }
@@ -193,15 +192,15 @@ impl SlabRay4 {
     /// itself is `max(t·(1+2γ), t·(1−2γ))`: the first for `t > 0`, the second otherwise (equal
     /// for zeros and infinities), which is `pad_far` without a select.
     ///
-    /// The entry and exit planes are picked per axis by indexing (`min` and `max` are the two
-    /// halves of the node), so no branch depends on the ray's direction.
+    /// The entry and exit planes are node rows chosen once per ray ([`WideNode::rows`]), so
+    /// no branch or select depends on the ray's direction.
     ///
     /// A `W`-wide node is tested as `W / 4` independent groups of four lanes (`W` must be a
     /// multiple of 4, at most 32: checked at compile time).
     #[inline(always)]
     fn test_groups<const W: usize>(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
         const { assert!(W % 4 == 0 && W > 0 && W <= 32) };
-        let planes = [&node.min, &node.max];
+        let rows = node.rows();
         let mut mask = 0u32;
         let mut t_entry = [0.0f32; W];
         for group in 0..W / 4 {
@@ -209,17 +208,17 @@ impl SlabRay4 {
             let mut t0 = self.t_min;
             let mut t1 = F4::splat(t_wide);
             for axis in 0..3 {
-                let (Some(o), Some(inv), Some(&neg)) = (
+                let (Some(o), Some(inv), Some(&entry), Some(&exit)) = (
                     self.origin.get(axis),
                     self.inv.get(axis),
-                    self.negative.get(axis),
+                    self.entry.get(axis),
+                    self.exit.get(axis),
                 ) else {
                     continue;
                 };
-                let (entry, exit) = (planes[usize::from(neg)], planes[usize::from(!neg)]);
                 let (Some(entry), Some(exit)) = (
-                    entry.get(axis).and_then(|p| four(p, lanes.clone())),
-                    exit.get(axis).and_then(|p| four(p, lanes.clone())),
+                    four(&rows[entry & 7], lanes.clone()),
+                    four(&rows[exit & 7], lanes.clone()),
                 ) else {
                     continue;
                 };
@@ -263,7 +262,8 @@ impl<const W: usize> SlabTest<W> for SlabRay4 {
 pub(crate) struct SlabRay8 {
     origin: [F8; 3],
     inv: [F8; 3],
-    negative: [bool; 3],
+    entry: [usize; 3],
+    exit: [usize; 3],
     t_min: F8,
     avx: Avx,
     /// The four-lane test, for widths that are not a multiple of 8 (the dispatch never makes
@@ -281,11 +281,8 @@ impl SlabRay8 {
         Self {
             origin: [splat(o.x), splat(o.y), splat(o.z)],
             inv: [splat(inv.x), splat(inv.y), splat(inv.z)],
-            negative: [
-                inv.x.is_sign_negative(),
-                inv.y.is_sign_negative(),
-                inv.z.is_sign_negative(),
-            ],
+            entry: planes(inv).0,
+            exit: planes(inv).1,
             t_min: splat(widen_min(ray.t_min)),
             avx,
             quad: SlabRay4::new(ray),
@@ -303,7 +300,7 @@ impl<const W: usize> SlabTest<W> for SlabRay8 {
             return self.quad.test_groups(node, t_wide);
         }
         const { assert!(W <= 32) };
-        let planes = [&node.min, &node.max];
+        let rows = node.rows();
         let mut mask = 0u32;
         let mut t_entry = [0.0f32; W];
         for group in 0..W / 8 {
@@ -311,17 +308,17 @@ impl<const W: usize> SlabTest<W> for SlabRay8 {
             let mut t0 = self.t_min;
             let mut t1 = F8::splat(self.avx, t_wide);
             for axis in 0..3 {
-                let (Some(o), Some(inv), Some(&neg)) = (
+                let (Some(o), Some(inv), Some(&entry), Some(&exit)) = (
                     self.origin.get(axis),
                     self.inv.get(axis),
-                    self.negative.get(axis),
+                    self.entry.get(axis),
+                    self.exit.get(axis),
                 ) else {
                     continue;
                 };
-                let (entry, exit) = (planes[usize::from(neg)], planes[usize::from(!neg)]);
                 let (Some(entry), Some(exit)) = (
-                    entry.get(axis).and_then(|p| eight(p, lanes.clone())),
-                    exit.get(axis).and_then(|p| eight(p, lanes.clone())),
+                    eight(&rows[entry & 7], lanes.clone()),
+                    eight(&rows[exit & 7], lanes.clone()),
                 ) else {
                     continue;
                 };
@@ -347,6 +344,15 @@ impl<const W: usize> SlabTest<W> for SlabRay8 {
 #[inline(always)]
 fn eight<const W: usize>(row: &[f32; W], lanes: core::ops::Range<usize>) -> Option<&[f32; 8]> {
     row.get(lanes).and_then(|s| s.try_into().ok())
+}
+
+/// Per axis, the node rows ([`WideNode::rows`]) of a ray's entry and exit planes: the box
+/// minimum and maximum, swapped where `1 / d` is negative (`-0.0` included, as `ray_aabb`).
+#[inline(always)]
+fn planes(inv: glam::Vec3) -> ([usize; 3], [usize; 3]) {
+    let neg = |x: f32| 3 * usize::from(x.is_sign_negative());
+    let (nx, ny, nz) = (neg(inv.x), neg(inv.y), neg(inv.z));
+    ([nx, 1 + ny, 2 + nz], [3 - nx, 4 - ny, 5 - nz])
 }
 
 /// Lanes `lanes` (four of them) of a row of `W` lanes.
@@ -493,11 +499,14 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         let (mut child, mut count) = (0u32, 0u32);
         loop {
             if count != 0 {
+                let before = t_max;
                 if on_leaf(child, count, &mut t_max)? {
                     return Ok(true);
                 }
-                t_far = far_bound(t_max);
-                t_wide = widen_max(t_max);
+                if t_max.to_bits() != before.to_bits() {
+                    t_far = far_bound(t_max);
+                    t_wide = widen_max(t_max);
+                }
             } else {
                 let node = self
                     .nodes

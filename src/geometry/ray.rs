@@ -79,11 +79,21 @@ impl Ray {
     /// ```
     #[inline]
     pub fn is_valid(&self) -> bool {
-        self.origin.is_finite()
-            && self.dir.is_finite()
-            && self.dir != Vec3::ZERO
-            && !self.t_min.is_nan()
-            && !self.t_max.is_nan()
+        // On the bit patterns, without branches (every query starts here): `|x|` below the
+        // infinity pattern is finite, at most it is not NaN, and a direction whose three `|x|`
+        // are all zero is `±0` in every component.
+        let abs = |x: f32| x.to_bits() & 0x7fff_ffff;
+        let finite = |x: f32| abs(x) < 0x7f80_0000;
+        let (o, d) = (self.origin, self.dir);
+        finite(o.x)
+            & finite(o.y)
+            & finite(o.z)
+            & finite(d.x)
+            & finite(d.y)
+            & finite(d.z)
+            & (abs(d.x) | abs(d.y) | abs(d.z) != 0)
+            & (abs(self.t_min) <= 0x7f80_0000)
+            & (abs(self.t_max) <= 0x7f80_0000)
     }
 }
 
@@ -129,4 +139,52 @@ pub(crate) fn normalize_scaled(v: Vec3) -> Option<Vec3> {
 #[inline]
 pub(crate) fn in_interval(ray: &Ray, t: f32) -> bool {
     t > ray.t_min && t < ray.t_max
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The branch-free `is_valid` equals its definition (finite origin and direction, a
+    /// non-zero direction, no NaN bound) on every combination of special values per field.
+    #[test]
+    fn is_valid_equals_its_definition_on_special_values() {
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            1e-45,
+            -1e-40,
+            f32::MIN_POSITIVE,
+            f32::MAX,
+            -f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7f80_0001), // signalling NaN
+        ];
+        let n = special.len();
+        let (mut valid, mut total) = (0, 0);
+        for i in 0..n.pow(4) {
+            let pick = |k: u32| special[(i / n.pow(k)) % n];
+            // Vary one origin and two direction components fully, the rest in step.
+            let ray = Ray::segment(
+                Vec3::new(pick(0), 1.0, pick(3)),
+                Vec3::new(pick(1), pick(2), pick(3) * 0.0),
+                pick(2),
+                pick(1),
+            );
+            let want = ray.origin.is_finite()
+                && ray.dir.is_finite()
+                && ray.dir != Vec3::ZERO
+                && !ray.t_min.is_nan()
+                && !ray.t_max.is_nan();
+            assert_eq!(ray.is_valid(), want, "{ray:?}");
+            valid += want as u32;
+            total += 1;
+        }
+        assert!(valid > 1000 && total - valid > 10_000, "{valid} of {total}");
+    }
 }
