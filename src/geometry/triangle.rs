@@ -1,6 +1,6 @@
 use super::ray::{in_interval, max_abs, normalize_scaled, pow2_inv_scale};
 use crate::{Hit, Ray};
-use glam::{Vec3, Vec3Swizzles};
+use glam::{Vec3, Vec3Swizzles, Vec4};
 
 /// Which ray/triangle test to use.
 ///
@@ -151,6 +151,9 @@ pub(crate) fn triangle_hit_with_normal(
 pub struct WatertightRay {
     /// `(kx, ky, kz)` as one of the six swizzles, chosen once per ray.
     pub(crate) perm: Perm,
+    /// The same `(kx, ky, kz)` as axes, for reading rows of structure-of-arrays vertices
+    /// ([`Triangle4`](crate::Triangle4)) in the permuted order.
+    pub(crate) axes: [Axis; 3],
     pub(crate) sx: f32,
     pub(crate) sy: f32,
     pub(crate) sz: f32,
@@ -159,30 +162,55 @@ pub struct WatertightRay {
     pub(crate) valid: bool,
 }
 
+/// One coordinate axis; the discriminant is the component's index (`x` = 0).
+#[repr(u8)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Axis {
+    X = 0,
+    Y = 1,
+    Z = 2,
+}
+
 /// The axis permutation `(kx, ky, kz)` of a [`WatertightRay`]: one of the six orders of
 /// `(x, y, z)`, so that a vertex is permuted by one swizzle instead of three per-axis choices.
+/// The discriminant is `2 kz + swap` (see [`Perm::new`]).
+#[repr(u8)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Perm {
-    Xyz,
-    Xzy,
-    Yxz,
-    Yzx,
-    Zxy,
-    Zyx,
+    Yzx = 0,
+    Zyx = 1,
+    Zxy = 2,
+    Xzy = 3,
+    Xyz = 4,
+    Yxz = 5,
 }
 
 impl Perm {
     /// The permutation for `kz` (0 = x, 1 = y, otherwise z), `(kx, ky)` the next two axes in
-    /// cyclic order, swapped when `swap`.
+    /// cyclic order, swapped when `swap`: the one whose discriminant is `2 kz + swap`.
     #[inline]
     fn new(kz: u8, swap: bool) -> Self {
-        match (kz, swap) {
-            (0, false) => Perm::Yzx,
-            (0, true) => Perm::Zyx,
-            (1, false) => Perm::Zxy,
-            (1, true) => Perm::Xzy,
-            (_, false) => Perm::Xyz,
-            (_, true) => Perm::Yxz,
+        match 2 * kz.min(2) + swap as u8 {
+            0 => Perm::Yzx,
+            1 => Perm::Zyx,
+            2 => Perm::Zxy,
+            3 => Perm::Xzy,
+            4 => Perm::Xyz,
+            _ => Perm::Yxz,
+        }
+    }
+
+    /// `(kx, ky, kz)` as axes.
+    #[inline]
+    fn axes(self) -> [Axis; 3] {
+        use Axis::{X, Y, Z};
+        match self {
+            Perm::Xyz => [X, Y, Z],
+            Perm::Xzy => [X, Z, Y],
+            Perm::Yxz => [Y, X, Z],
+            Perm::Yzx => [Y, Z, X],
+            Perm::Zxy => [Z, X, Y],
+            Perm::Zyx => [Z, Y, X],
         }
     }
 
@@ -198,16 +226,6 @@ impl Perm {
             Perm::Zxy => [a.zxy(), b.zxy(), c.zxy()],
             Perm::Zyx => [a.zyx(), b.zyx(), c.zyx()],
         }
-    }
-}
-
-/// Component `k` (0 = x, 1 = y, otherwise z) of `v`, without indexing.
-#[inline(always)]
-fn axis(v: Vec3, k: u8) -> f32 {
-    match k {
-        0 => v.x,
-        1 => v.y,
-        _ => v.z,
     }
 }
 
@@ -232,29 +250,35 @@ impl WatertightRay {
         let d = d0 * sd;
         let m = d.abs();
         // Largest component (first of equals wins, as in pbrt's MaxComponentIndex).
-        let kz: u8 = if m.x >= m.y {
-            if m.x >= m.z {
-                0
-            } else {
-                2
-            }
-        } else if m.y >= m.z {
+        let x_wins = (m.x >= m.y) & (m.x >= m.z);
+        let y_wins = !x_wins & (m.y >= m.z);
+        let kz = if x_wins {
+            0
+        } else if y_wins {
             1
         } else {
             2
         };
-        let mut kx = if kz == 2 { 0 } else { kz + 1 };
-        let mut ky = if kx == 2 { 0 } else { kx + 1 };
-        let dz = axis(d, kz);
+        // (kx, ky, kz) = (kz + 1, kz + 2, kz) mod 3 before the swap.
+        let r = if x_wins {
+            d.yzx()
+        } else if y_wins {
+            d.zxy()
+        } else {
+            d
+        };
+        let dz = r.z;
         let swap = dz < 0.0;
-        if swap {
-            core::mem::swap(&mut kx, &mut ky);
-        }
+        let (dx, dy) = if swap { (r.y, r.x) } else { (r.x, r.y) };
+        // Three IEEE divisions in one (the fourth lane is unused).
+        let [sx, sy, sz, _] = (Vec4::new(dx, dy, 1.0, 1.0) / Vec4::splat(dz)).to_array();
+        let perm = Perm::new(kz, swap);
         Self {
-            perm: Perm::new(kz, swap),
-            sx: axis(d, kx) / dz,
-            sy: axis(d, ky) / dz,
-            sz: 1.0 / dz,
+            perm,
+            axes: perm.axes(),
+            sx,
+            sy,
+            sz,
             t_scale: sd,
             valid,
         }
@@ -497,6 +521,139 @@ mod tests {
             none > 50_000 && some > 50_000 && hits > 1_000,
             "{none} {some} {hits}"
         );
+    }
+
+    /// The reference set-up: `WatertightRay::new` as first written (branches on the largest
+    /// axis, three scalar divisions).
+    fn reference_pre(ray: &Ray) -> WatertightRay {
+        let valid = ray.is_valid();
+        let d0 = if valid { ray.dir } else { Vec3::Z };
+        let sd = pow2_inv_scale(max_abs(d0));
+        let d = d0 * sd;
+        let m = d.abs();
+        let kz: u8 = if m.x >= m.y {
+            if m.x >= m.z {
+                0
+            } else {
+                2
+            }
+        } else if m.y >= m.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = if kz == 2 { 0 } else { kz + 1 };
+        let mut ky = if kx == 2 { 0 } else { kx + 1 };
+        let axis = |k: u8| d.to_array()[k as usize];
+        let dz = axis(kz);
+        let swap = dz < 0.0;
+        if swap {
+            core::mem::swap(&mut kx, &mut ky);
+        }
+        let ax = |k: u8| [Axis::X, Axis::Y, Axis::Z][k as usize];
+        let perm = match (kz, swap) {
+            (0, false) => Perm::Yzx,
+            (0, true) => Perm::Zyx,
+            (1, false) => Perm::Zxy,
+            (1, true) => Perm::Xzy,
+            (_, false) => Perm::Xyz,
+            (_, true) => Perm::Yxz,
+        };
+        let probe = Vec3::new(1.0, 2.0, 3.0);
+        let [p, _, _] = perm.apply([probe; 3]);
+        assert_eq!(
+            p,
+            Vec3::new(axis_of(probe, kx), axis_of(probe, ky), axis_of(probe, kz))
+        );
+        WatertightRay {
+            perm,
+            axes: [ax(kx), ax(ky), ax(kz)],
+            sx: axis(kx) / dz,
+            sy: axis(ky) / dz,
+            sz: 1.0 / dz,
+            t_scale: sd,
+            valid,
+        }
+    }
+
+    fn axis_of(v: Vec3, k: u8) -> f32 {
+        v.to_array()[k as usize]
+    }
+
+    /// `WatertightRay::new` (one vector division, branchless axis choice and validity) is the
+    /// reference set-up bit for bit, on every permutation, ties of equal magnitudes, signed
+    /// zeros, subnormal, huge and non-finite directions and invalid rays.
+    #[test]
+    fn watertight_ray_matches_the_reference_setup() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            2.0,
+            -0.5,
+            3.0,
+            -3.0,
+            1e-30,
+            -1e-30,
+            1e30,
+            -3e38,
+            f32::MAX,
+            -f32::MAX,
+            f32::from_bits(1),
+            -f32::from_bits(3),
+            f32::MIN_POSITIVE,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let bits = |p: &WatertightRay| {
+            (
+                p.perm,
+                p.axes,
+                [p.sx, p.sy, p.sz, p.t_scale].map(f32::to_bits),
+                p.valid,
+            )
+        };
+        let mut perms = [0usize; 6];
+        for i in 0..400_000 {
+            let mut pick = || {
+                let r = next();
+                if r & 3 == 0 {
+                    (((r >> 8) % 33) as f32 - 16.0) * 0.25
+                } else if r & 3 == 1 {
+                    f32::from_bits((r >> 16) as u32)
+                } else {
+                    values[((r >> 8) % values.len() as u64) as usize]
+                }
+            };
+            let origin = if i % 7 == 0 {
+                Vec3::new(pick(), pick(), pick())
+            } else {
+                Vec3::ONE
+            };
+            let dir = Vec3::new(pick(), pick(), pick());
+            let (t_min, t_max) = if i % 5 == 0 {
+                (pick(), pick())
+            } else {
+                (0.0, f32::INFINITY)
+            };
+            let ray = Ray::segment(origin, dir, t_min, t_max);
+            let (got, want) = (WatertightRay::new(&ray), reference_pre(&ray));
+            assert_eq!(bits(&got), bits(&want), "{ray:?}");
+            assert_eq!(got.valid, ray.is_valid(), "{ray:?}");
+            if got.valid {
+                perms[got.perm as usize] += 1;
+            }
+        }
+        assert!(perms.iter().all(|&n| n > 10_000), "{perms:?}");
     }
 
     #[test]

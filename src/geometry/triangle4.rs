@@ -1,7 +1,7 @@
 //! Four triangles in structure-of-arrays lanes, tested against one ray at once.
 
 use super::triangle::{
-    hit_is_finite, ray_triangle_pre, triangle_hit_with_normal, triangle_normal, Perm, WatertightRay,
+    hit_is_finite, ray_triangle_pre, triangle_hit_with_normal, triangle_normal, Axis, WatertightRay,
 };
 use crate::{Hit, Ray};
 use glam::{BVec4A, Vec3, Vec4};
@@ -170,23 +170,28 @@ impl Triangle4 {
     /// The sheared-space part of the watertight test (Woop, Benthin and Wald, "Watertight
     /// Ray/Triangle Intersection", JCGT 2(1), 2013) runs on all four lanes at once in
     /// `glam::Vec4` (SSE2, NEON or scalar: the same IEEE operations in the same order as the
-    /// scalar test, so the same bits on every target). A lane the scalar test would send to
-    /// its f64 fallback (an edge function, `det` or `t` zero, subnormal or not finite, which
-    /// includes every lane with a non-finite vertex) is handed to [`ray_triangle_pre`]
-    /// itself. `None` for an invalid ray, a miss, or an empty block.
+    /// scalar test, so the same bits on every target); only the tests that route a lane are
+    /// cheaper forms of the scalar ones (a minimum over the edge functions, their sign bits),
+    /// and a block whose used lanes all miss inside an edge stops before `t`. A lane the
+    /// scalar test would send to its f64 fallback (an edge function, `det` or `t` zero,
+    /// subnormal or not finite, which includes every lane with a non-finite vertex), or that
+    /// the cheaper routing cannot decide (an overflowing `det` of a lane outside an edge), is
+    /// handed to [`ray_triangle_pre`] itself. The candidate lanes are visited in order, by
+    /// their set bits. `None` for an invalid ray, a miss, or an empty block.
     #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
     #[inline]
     pub fn closest(&self, pre: &WatertightRay, ray: &Ray) -> Option<(usize, Hit)> {
         if !pre.valid {
             return None;
         }
-        let lanes = self.lanes(pre, ray);
-        if lanes.fast | lanes.fallback == 0 {
-            return None;
-        }
+        let lanes = self.lanes(pre, ray)?;
         let mut r = *ray;
         let mut best = None;
-        for lane in 0..4 {
+        // The candidate lanes in lane order.
+        let mut todo = lanes.fast | lanes.fallback;
+        while todo != 0 {
+            let lane = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
             if let Some(h) = self.finish(&lanes, lane, pre, &r) {
                 r.t_max = h.t;
                 best = Some((lane, h));
@@ -216,45 +221,56 @@ impl Triangle4 {
         if !pre.valid {
             return false;
         }
-        let lanes = self.lanes(pre, ray);
-        if lanes.fast | lanes.fallback == 0 {
+        let Some(lanes) = self.lanes(pre, ray) else {
             return false;
+        };
+        // The fast lanes first (any order gives the same answer), then the rare f64 ones.
+        let mut fast = lanes.fast;
+        while fast != 0 {
+            let lane = fast.trailing_zeros() as usize;
+            fast &= fast - 1;
+            if self.fast_lane_exists(&lanes, lane, ray) {
+                return true;
+            }
         }
-        (0..4).any(|lane| self.finish_exists(&lanes, lane, pre, ray))
+        lanes.fallback != 0 && self.any_fallback(lanes.fallback, pre, ray)
     }
 
-    /// Exactly `self.finish(lanes, lane, pre, ray).is_some()`, without the normal of a fast
-    /// lane (no square root: the stored normal says whether it exists).
+    /// Exactly `self.finish(lanes, lane, pre, ray).is_some()` for a fast lane, without its
+    /// normal (no square root: the stored normal says whether it exists).
     #[inline(always)]
-    fn finish_exists(&self, lanes: &Lanes, lane: usize, pre: &WatertightRay, ray: &Ray) -> bool {
-        let bit = 1u32 << (lane & 3);
-        if (lanes.fast | lanes.fallback) & bit == 0 {
-            return false;
-        }
+    fn fast_lane_exists(&self, lanes: &Lanes, lane: usize, ray: &Ray) -> bool {
         let Some((_, tri)) = self.lane(lane) else {
             return false;
         };
-        if lanes.fallback & bit != 0 {
-            let [a, b, c] = tri;
-            return ray_triangle_pre(pre, ray, a, b, c).is_some();
-        }
-        let (Some(&t), Some(&u), Some(&v), Some(&w)) = (
-            lanes.t.get(lane),
-            lanes.u.get(lane),
-            lanes.v.get(lane),
-            lanes.w.get(lane),
-        ) else {
-            return false;
-        };
         // Exactly `triangle_hit(..).is_some()`: the stored normal exists iff `triangle_normal` does.
-        hit_is_finite(ray, t, (u, v, w), tri) && self.lane_normal(lane).is_some()
+        hit_is_finite(ray, lanes.t(lane), lanes.uvw(lane), tri) && self.lane_normal(lane).is_some()
+    }
+
+    /// [`Triangle4::any`] over the lanes (bitmask `fallback`) that the scalar test finishes in
+    /// f64: [`ray_triangle_pre`] itself, out of line (they are rare).
+    #[cold]
+    #[inline(never)]
+    fn any_fallback(&self, fallback: u32, pre: &WatertightRay, ray: &Ray) -> bool {
+        let mut todo = fallback;
+        while todo != 0 {
+            let lane = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            if let Some((_, [a, b, c])) = self.lane(lane) {
+                if ray_triangle_pre(pre, ray, a, b, c).is_some() {
+                    return true;
+                }
+            }
+        }
+        false
     }
 
     /// The nearest candidate of `ray` among the used lanes: [`Triangle4::closest`] with the
     /// scalar ending of the fast lanes (normal and point, [`triangle_hit`]) deferred to
     /// [`Deferred::finish`], so that a closest-hit query computes one normal instead of one
     /// per candidate that shrinks `t_max`. Fallback lanes are finished at once
-    /// ([`ray_triangle_pre`]).
+    /// ([`ray_triangle_pre`]), out of line: a block without one takes the first fast lane of
+    /// the smallest `t` (what the sequential loop keeps) and computes `u, v, w` for it only.
     ///
     /// The candidate's lane and `t` are the ones `closest` reports unless `closest` would
     /// reject a nearer candidate after its interval test (a degenerate triangle or a
@@ -265,15 +281,48 @@ impl Triangle4 {
         if !pre.valid {
             return None;
         }
-        let lanes = self.lanes(pre, ray);
-        if lanes.fast | lanes.fallback == 0 {
+        let lanes = self.lanes(pre, ray)?;
+        if lanes.fallback != 0 {
+            return self.closest_deferred_fallback(pre, ray);
+        }
+        // Only fast lanes: every `t` lies in the ray's interval, so the sequential loop keeps
+        // the first lane of the smallest `t` (a later lane must be strictly nearer).
+        let mut todo = lanes.fast;
+        if todo == 0 {
             return None;
         }
+        let mut lane = todo.trailing_zeros() as usize;
+        let mut t = lanes.t(lane);
+        todo &= todo - 1;
+        while todo != 0 {
+            let l = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            let tl = lanes.t(l);
+            if tl < t {
+                (lane, t) = (l, tl);
+            }
+        }
+        Some(Deferred {
+            lane,
+            t,
+            uvw: lanes.uvw(lane),
+            hit: None,
+        })
+    }
+
+    /// [`Triangle4::closest_deferred`] for a block with some lane on the f64 path: the
+    /// sequential loop over the candidate lanes, out of line (such blocks are rare).
+    #[cold]
+    #[inline(never)]
+    fn closest_deferred_fallback(&self, pre: &WatertightRay, ray: &Ray) -> Option<Deferred> {
+        let lanes = self.lanes(pre, ray)?;
         let mut r = *ray;
         let mut best = None;
-        for lane in 0..4usize {
-            let bit = 1u32 << lane;
-            if lanes.fallback & bit != 0 {
+        let mut todo = lanes.fast | lanes.fallback;
+        while todo != 0 {
+            let lane = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            if lanes.fallback & (1 << lane) != 0 {
                 let Some((_, [a, b, c])) = self.lane(lane) else {
                     continue;
                 };
@@ -286,21 +335,14 @@ impl Triangle4 {
                         hit: Some(h),
                     });
                 }
-            } else if lanes.fast & bit != 0 {
-                let (Some(&t), Some(&u), Some(&v), Some(&w)) = (
-                    lanes.t.get(lane),
-                    lanes.u.get(lane),
-                    lanes.v.get(lane),
-                    lanes.w.get(lane),
-                ) else {
-                    continue;
-                };
+            } else {
+                let t = lanes.t(lane);
                 if t > r.t_min && t < r.t_max {
                     r.t_max = t;
                     best = Some(Deferred {
                         lane,
                         t,
-                        uvw: (u, v, w),
+                        uvw: lanes.uvw(lane),
                         hit: None,
                     });
                 }
@@ -323,37 +365,34 @@ impl Triangle4 {
             let [a, b, c] = tri;
             return ray_triangle_pre(pre, ray, a, b, c);
         }
-        let t = *lanes.t.get(lane)?;
-        let uvw = (
-            *lanes.u.get(lane)?,
-            *lanes.v.get(lane)?,
-            *lanes.w.get(lane)?,
-        );
-        triangle_hit_with_normal(ray, t, uvw, tri, self.lane_normal(lane))
+        triangle_hit_with_normal(
+            ray,
+            lanes.t(lane),
+            lanes.uvw(lane),
+            tri,
+            self.lane_normal(lane),
+        )
     }
 
     /// The four lanes' sheared-space test, operation for operation the f32 part of
     /// [`ray_triangle_pre`]: which lanes end on the fast path (inside, `t` in the ray's
-    /// interval) and which need the scalar test (its f64 fallback).
+    /// interval) and which need the scalar test (its f64 fallback); `None` when no used lane
+    /// is either (checked before `t` is computed).
     #[inline(always)]
-    fn lanes(&self, pre: &WatertightRay, ray: &Ray) -> Lanes {
-        let o = ray.origin;
-        // The vertices relative to the ray origin (rows x, y, z), then the rows permuted to
-        // (kx, ky, kz): the scalar code's `perm.apply([a - o, b - o, c - o])`.
-        let rel = |p: &[[f32; 4]; 3]| {
-            let [x, y, z] = *p;
-            perm_rows(
-                pre.perm,
-                [
-                    Vec4::from_array(x) - Vec4::splat(o.x),
-                    Vec4::from_array(y) - Vec4::splat(o.y),
-                    Vec4::from_array(z) - Vec4::splat(o.z),
-                ],
-            )
-        };
-        let [pax, pay, paz] = rel(&self.a);
-        let [pbx, pby, pbz] = rel(&self.b);
-        let [pcx, pcy, pcz] = rel(&self.c);
+    fn lanes(&self, pre: &WatertightRay, ray: &Ray) -> Option<Lanes> {
+        let [kx, ky, kz] = pre.axes;
+        let o = &ray.origin;
+        let (ox, oy, oz) = (
+            Vec4::splat(coord(o, kx)),
+            Vec4::splat(coord(o, ky)),
+            Vec4::splat(coord(o, kz)),
+        );
+        // The vertices relative to the ray origin, rows in the order (kx, ky, kz): the scalar
+        // code's `perm.apply([a - o, b - o, c - o])`.
+        let rel = |p: &[[f32; 4]; 3]| (row(p, kx) - ox, row(p, ky) - oy, row(p, kz) - oz);
+        let (pax, pay, paz) = rel(&self.a);
+        let (pbx, pby, pbz) = rel(&self.b);
+        let (pcx, pcy, pcz) = rel(&self.c);
         let (sx, sy, sz) = (
             Vec4::splat(pre.sx),
             Vec4::splat(pre.sy),
@@ -367,45 +406,64 @@ impl Triangle4 {
         let eu = cx * by - cy * bx;
         let ev = ax * cy - ay * cx;
         let ew = bx * ay - by * ax;
-        let normal3 = is_normal(eu) & is_normal(ev) & is_normal(ew);
-        let zero = Vec4::ZERO;
-        let mixed = (eu.cmplt(zero) | ev.cmplt(zero) | ew.cmplt(zero))
-            & (eu.cmpgt(zero) | ev.cmpgt(zero) | ew.cmpgt(zero));
         let det = eu + ev + ew;
-        let (az, bz, cz) = (sz * paz, sz * pbz, sz * pcz);
-        let tt = eu * az + ev * bz + ew * cz;
-        let gate = is_normal(det) & (is_normal(tt) | tt.cmpeq(zero));
-        let rcp = Vec4::ONE / det;
-        let t = tt * rcp * Vec4::splat(pre.t_scale);
-        let inside = t.cmpgt(Vec4::splat(ray.t_min)) & t.cmplt(Vec4::splat(ray.t_max));
+        // The scalar test: all of `eu, ev, ew` normal (`N3`) with mixed signs -> miss; `N3`,
+        // `det` normal and `tt` normal or zero (the gate) -> the f32 ending (a hit iff `t` is
+        // in the interval); otherwise -> f64. Here, with fewer operations:
+        // - `n3` = `N3` and `det` finite: the smallest `|e|` at least `MIN_POSITIVE` and
+        //   `|det| < inf`, which fails for a NaN or infinite edge function (`det` is then NaN
+        //   or infinite), so the `min` decides only among finite values (whatever `min` does
+        //   with NaN on a target);
+        // - `mixed`, under `N3` (no zero, no NaN): the sign bits differ;
+        // - under `n3` with equal signs, `|det| >= max |e| >= MIN_POSITIVE`, so `det` is
+        //   normal and the gate is `tt` finite with `|tt| >= MIN_POSITIVE` or `tt == 0`.
+        // So the fast lanes and the misses are exactly the scalar ones; the rest (including
+        // mixed `N3` lanes whose `det` overflows, a miss for the scalar test) go to f64.
+        // A non-finite vertex (or `v - o` overflowing) makes two edge functions non-finite,
+        // so such a lane always lands in `fallback`, where `ray_triangle_pre` rejects it.
+        let min_pos = Vec4::splat(f32::MIN_POSITIVE);
+        let n3 =
+            eu.abs().min(ev.abs()).min(ew.abs()).cmpge(min_pos) & det.abs().cmplt(Vec4::INFINITY);
+        let neg_u = eu.is_negative_bitmask();
+        let mixed = (neg_u ^ ev.is_negative_bitmask()) | (neg_u ^ ew.is_negative_bitmask());
         let [i0, i1, i2, i3] = self.ids;
         let used = BVec4A::new(
             i0 != u32::MAX,
             i1 != u32::MAX,
             i2 != u32::MAX,
             i3 != u32::MAX,
-        );
-        // Scalar: all three normal -> mixed signs miss, else det/tt gate -> fast, else f64.
-        // A non-finite vertex (or `v - o` overflowing) makes two edge functions non-finite,
-        // so such a lane always lands in `fallback`, where `ray_triangle_pre` rejects it.
-        let fast = used & normal3 & !mixed & gate & inside;
-        let fallback = used & !(normal3 & (mixed | gate));
-        Lanes {
-            fast: fast.bitmask(),
-            fallback: fallback.bitmask(),
-            t: t.to_array(),
-            u: (ev * rcp).to_array(),
-            v: (ew * rcp).to_array(),
-            w: (eu * rcp).to_array(),
+        )
+        .bitmask();
+        // The used lanes that are not certain misses; most blocks have none.
+        let open = used & !(n3.bitmask() & mixed);
+        if open == 0 {
+            return None;
         }
+        let (az, bz, cz) = (sz * paz, sz * pbz, sz * pcz);
+        let tt = eu * az + ev * bz + ew * cz;
+        let rcp = Vec4::ONE / det;
+        let t = tt * rcp * Vec4::splat(pre.t_scale);
+        let att = tt.abs();
+        // Within `open`, `gate` implies equal signs.
+        let gate = n3 & att.cmplt(Vec4::INFINITY) & (att.cmpge(min_pos) | tt.cmpeq(Vec4::ZERO));
+        let inside = t.cmpgt(Vec4::splat(ray.t_min)) & t.cmplt(Vec4::splat(ray.t_max));
+        Some(Lanes {
+            fast: open & (gate & inside).bitmask(),
+            fallback: open & !gate.bitmask(),
+            t,
+            eu,
+            ev,
+            ew,
+            rcp,
+        })
     }
 
     /// Bitmasks (bit = lane) of the lanes that [`Self::closest`] ends on the fast path and of
     /// those it hands to the scalar test; for tests only.
     #[cfg(test)]
     fn lane_masks(&self, pre: &WatertightRay, ray: &Ray) -> (u32, u32) {
-        let l = self.lanes(pre, ray);
-        (l.fast, l.fallback)
+        self.lanes(pre, ray)
+            .map_or((0, 0), |l| (l.fast, l.fallback))
     }
 }
 
@@ -433,37 +491,58 @@ impl Deferred {
     }
 }
 
-/// The result of [`Triangle4::lanes`]: lane bitmasks and the fast lanes' `t`, `u`, `v`, `w`.
+/// The result of [`Triangle4::lanes`]: lane bitmasks, the lanes' `t`, and the edge
+/// functions and `1 / det` that give a fast lane's barycentrics.
 struct Lanes {
     /// Lanes inside all three edges with `t` in the ray's interval, on the f32 path.
     fast: u32,
     /// Used lanes that the scalar test would finish in f64.
     fallback: u32,
-    t: [f32; 4],
-    u: [f32; 4],
-    v: [f32; 4],
-    w: [f32; 4],
+    t: Vec4,
+    eu: Vec4,
+    ev: Vec4,
+    ew: Vec4,
+    rcp: Vec4,
 }
 
-/// `f32::is_normal` per lane: `MIN_POSITIVE <= |x| < inf` (false for NaN).
-#[inline(always)]
-fn is_normal(x: Vec4) -> BVec4A {
-    let m = x.abs();
-    m.cmpge(Vec4::splat(f32::MIN_POSITIVE)) & m.cmplt(Vec4::splat(f32::INFINITY))
-}
-
-/// The rows `[x, y, z]` of four vectors in the order `(kx, ky, kz)` of `perm`: the SoA form
-/// of [`Perm::apply`].
-#[inline(always)]
-fn perm_rows(perm: Perm, [x, y, z]: [Vec4; 3]) -> [Vec4; 3] {
-    match perm {
-        Perm::Xyz => [x, y, z],
-        Perm::Xzy => [x, z, y],
-        Perm::Yxz => [y, x, z],
-        Perm::Yzx => [y, z, x],
-        Perm::Zxy => [z, x, y],
-        Perm::Zyx => [z, y, x],
+impl Lanes {
+    /// Lane `lane`'s `t`.
+    #[inline(always)]
+    fn t(&self, lane: usize) -> f32 {
+        at(self.t, lane)
     }
+
+    /// Lane `lane`'s `(u, v, w) = (ev, ew, eu) / det`, as the scalar test multiplies them.
+    #[inline(always)]
+    fn uvw(&self, lane: usize) -> (f32, f32, f32) {
+        let rcp = at(self.rcp, lane);
+        (
+            at(self.ev, lane) * rcp,
+            at(self.ew, lane) * rcp,
+            at(self.eu, lane) * rcp,
+        )
+    }
+}
+
+/// Lane `lane & 3` of `v`.
+#[inline(always)]
+fn at(v: Vec4, lane: usize) -> f32 {
+    let [x, y, z, w] = v.to_array();
+    [x, y, z, w].get(lane & 3).copied().unwrap_or(x)
+}
+
+/// Row `k` of a structure-of-arrays coordinate block: one load at offset `16 k`.
+#[inline(always)]
+fn row(p: &[[f32; 4]; 3], k: Axis) -> Vec4 {
+    p.get(k as usize)
+        .map_or(Vec4::ZERO, |r| Vec4::from_array(*r))
+}
+
+/// Component `k` of `v`.
+#[inline(always)]
+fn coord(v: &Vec3, k: Axis) -> f32 {
+    let c: &[f32; 3] = v.as_ref();
+    c.get(k as usize).copied().unwrap_or(0.0)
 }
 
 #[cfg(test)]
@@ -569,5 +648,154 @@ mod tests {
         }
 
         assert!(non_finite > 10_000 && fallback > non_finite && fast > 500);
+    }
+
+    /// The bits of a hit: t, u, v, point, normal.
+    fn hit_bits(h: &Hit) -> [u32; 9] {
+        let [px, py, pz] = h.point.to_array().map(f32::to_bits);
+        let [nx, ny, nz] = h.normal.to_array().map(f32::to_bits);
+        [
+            h.t.to_bits(),
+            h.u.to_bits(),
+            h.v.to_bits(),
+            px,
+            py,
+            pz,
+            nx,
+            ny,
+            nz,
+        ]
+    }
+
+    /// `closest_deferred` (the nearest fast lane chosen over the set bits, `u, v, w` of the
+    /// winner only, blocks with an f64 lane out of line) against `closest` and the sequential
+    /// scalar loop: a finished candidate is their hit bit for bit, with its lane; no candidate
+    /// means no hit; an unfinished one is the nearest candidate that `triangle_hit` rejects.
+    /// Stacked copies of one triangle (ties, several fast lanes, shrinking `t_max`), nasty and
+    /// degenerate lanes, partially used blocks.
+    #[test]
+    fn closest_deferred_is_closest_bit_for_bit() {
+        let mut rng = XorShift(0xD1B5_4A32_D192_ED03);
+        let (mut multi, mut ties, mut finished, mut rejected) = (0, 0, 0, 0);
+        let (mut fast_only, mut with_fallback) = (0, 0);
+        for i in 0..200_000 {
+            let mut dyadic = || ((rng.next() >> 8) % 64) as f32 / 8.0 - 4.0;
+            let mut dvec = || Vec3::new(dyadic(), dyadic(), dyadic());
+            let base = [dvec(), dvec(), dvec()];
+            let (u, v) = ((rng.next() % 5) as f32 / 8.0, (rng.next() % 5) as f32 / 8.0);
+            let target = base[0] + (base[1] - base[0]) * u + (base[2] - base[0]) * v;
+            let dz = [0.0, 0.0, 0.5, -1.0, 2.0, 1e-30, 1e30];
+            let mut block = Triangle4::EMPTY;
+            for lane in 0..4 {
+                let k = (rng.next() % 16) as usize;
+                let tri = match k {
+                    0 => [rng.vec(), rng.vec(), rng.vec()],
+                    // Exactly collinear through the target: no normal, but in sheared f32
+                    // space usually a thin triangle that the fast path hits.
+                    1 | 2 => {
+                        let e = Vec3::new(
+                            (rng.next() % 5) as f32 - 2.0,
+                            (rng.next() % 5) as f32 - 2.0,
+                            (rng.next() % 3) as f32 - 1.0,
+                        );
+                        [target - e, target, target + e]
+                    }
+                    _ => base.map(|v| v + Vec3::Z * dz[k % dz.len()]),
+                };
+                block.set_lane(lane, lane as u32 + 100, tri);
+                if rng.next() % 8 == 0 {
+                    block.ids[lane] = u32::MAX;
+                }
+            }
+            // Aimed at the target (or anywhere, every eighth case).
+            let jitter = Vec3::new(0.37, 0.11, 0.0) * (rng.next() % 3) as f32;
+            let origin = if i % 8 == 0 {
+                rng.vec()
+            } else {
+                let mut dyadic = || ((rng.next() >> 8) % 64) as f32 / 8.0 - 4.0;
+                target + Vec3::new(dyadic(), dyadic(), 3.0 + dyadic().abs()) + jitter
+            };
+            let dir = if i % 8 == 0 {
+                rng.vec()
+            } else {
+                target - origin
+            };
+            let (t_min, t_max) = match rng.next() % 4 {
+                0 => (rng.value(), rng.value()),
+                1 => (0.0, 1.0),
+                _ => (0.0, f32::INFINITY),
+            };
+            let ray = Ray::segment(origin, dir, t_min, t_max);
+            let pre = WatertightRay::new(&ray);
+            let (fast, fb) = block.lane_masks(&pre, &ray);
+            multi += (fast.count_ones() > 1) as u32;
+            with_fallback += (pre.valid && fb != 0) as u32;
+            fast_only += (pre.valid && fb == 0 && fast != 0) as u32;
+            let want = block.closest(&pre, &ray);
+            // The sequential scalar loop agrees with `closest` (pinned in tests/triangle4.rs).
+            let mut r = ray;
+            let mut seq = None;
+            for lane in 0..4 {
+                if let Some((_, [a, b, c])) = block.lane(lane) {
+                    if let Some(h) = ray_triangle_pre(&pre, &r, a, b, c) {
+                        r.t_max = h.t;
+                        seq = Some((lane, h));
+                    }
+                }
+            }
+            assert_eq!(
+                want.map(|(l, h)| (l, hit_bits(&h))),
+                seq.map(|(l, h)| (l, hit_bits(&h)))
+            );
+            let Some(d) = block.closest_deferred(&pre, &ray) else {
+                assert!(want.is_none(), "{ray:?} {block:?}");
+                continue;
+            };
+            // The candidate: the first lane of the smallest t among the lanes the scalar
+            // loop would reach before `triangle_hit`.
+            let t_of = |lane: usize| {
+                let l = block.lanes(&pre, &ray).unwrap();
+                if l.fast & (1 << lane) != 0 {
+                    Some(l.t(lane))
+                } else {
+                    None
+                }
+            };
+            if let Some(t) = t_of(d.lane) {
+                assert_eq!(t.to_bits(), d.t.to_bits());
+                for lane in 0..4 {
+                    if let Some(tl) = t_of(lane) {
+                        assert!(tl > t || (tl == t && lane >= d.lane), "{ray:?} {block:?}");
+                        ties += (lane != d.lane && tl == t) as u32;
+                    }
+                }
+            }
+            match d.finish(&block, &ray) {
+                Some(h) => {
+                    finished += 1;
+                    assert_eq!(
+                        want.map(|(l, h)| (l, hit_bits(&h))),
+                        Some((d.lane, hit_bits(&h))),
+                        "{ray:?} {block:?}"
+                    );
+                    assert_eq!(h.t.to_bits(), d.t.to_bits());
+                }
+                None => {
+                    rejected += 1;
+                    let (_, [a, b, c]) = block.lane(d.lane).unwrap();
+                    let h = crate::geometry::triangle::triangle_hit(&ray, d.t, d.uvw, [a, b, c]);
+                    assert!(h.is_none(), "{ray:?} {block:?}");
+                }
+            }
+        }
+        assert!(
+            multi > 25_000
+                && ties > 20_000
+                && fast_only > 30_000
+                && with_fallback > 30_000
+                && finished > 50_000
+                && rejected > 200,
+            "{multi} {ties} {fast_only} {with_fallback} {finished} {rejected}"
+        );
     }
 }
