@@ -60,6 +60,9 @@ struct Args {
     /// the reference of the mismatch counts
     #[argh(option)]
     only: Vec<String>,
+    /// run only these ray sets (`primary`, `shadow`, `diffuse`; repeatable; default: all)
+    #[argh(option)]
+    rays: Vec<String>,
 }
 
 /// One row of `--json`.
@@ -376,6 +379,9 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         (Kind::Shadow, &shadow),
         (Kind::Diffuse, &diffuse),
     ] {
+        if !args.rays.is_empty() && !args.rays.iter().any(|r| r == kind.name()) {
+            continue;
+        }
         let timings = time_all(&contenders, kind, set, threads, args.reps, args.cpu_time);
         let reference = &timings[0];
         for (c, t) in contenders.iter().zip(&timings) {

@@ -67,8 +67,7 @@ pub type Bvh4<'a> = WideBvh<'a, 4>;
 /// A borrowed 8-wide BVH: [`WideBvh`] over [`Bvh8Node`](crate::bvh::Bvh8Node)s, as
 /// [`OwnedBvh8`](crate::bvh::OwnedBvh8) converts it. The same queries as [`Bvh4`]: each node
 /// visit runs two 4-lane slab tests, for half the tree depth. On x86 CPUs with AVX (detected
-/// at run time, once) the block queries [`WideBvh::closest_triangle_with`] and
-/// [`WideBvh::occluded_triangles_with`] run a build of the walk for AVX that tests all eight
+/// at run time, once) every query runs a build of the walk for AVX that tests all eight
 /// lanes at once: the same IEEE operations per lane, so the same results to the bit.
 ///
 /// ```
@@ -457,6 +456,11 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// the walk and is returned (a leaf whose range is malformed, say). `ORDERED == false`
     /// (occlusion queries, which stop at any blocker) skips sorting the children by entry
     /// distance and visits them in child order.
+    ///
+    /// On x86 CPUs with AVX (detected at run time, once), a walk over nodes whose width is a
+    /// multiple of 8 runs a build of the walk, `on_leaf` included, compiled for AVX, with the
+    /// 8-lane slab test ([`SlabRay8`]); elsewhere it is [`WideBvh::walk_portable`]. Both
+    /// make the same IEEE operations per lane, so the same decisions to the bit.
     #[inline(always)]
     pub(crate) fn walk<
         const ORDERED: bool,
@@ -468,7 +472,47 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         on_leaf: F,
     ) -> Result<bool, BvhError> {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        if W % 8 == 0 {
+            if let Some(avx) = Avx::detect() {
+                // SAFETY: `detect` found AVX on this CPU.
+                return unsafe { self.walk_avx::<ORDERED, N, F>(avx, stack, ray, on_leaf) };
+            }
+        }
+        self.walk_portable::<ORDERED, N, F>(stack, ray, on_leaf)
+    }
+
+    /// [`WideBvh::walk`] with the four-lane slab test on every CPU ([`SlabRay4`]: SSE2, NEON
+    /// or scalar).
+    #[inline(always)]
+    pub(crate) fn walk_portable<
+        const ORDERED: bool,
+        const N: usize,
+        F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
+    >(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        on_leaf: F,
+    ) -> Result<bool, BvhError> {
         self.walk_slab::<ORDERED, N, _, F>(stack, ray, SlabRay4::new(ray), on_leaf)
+    }
+
+    /// [`WideBvh::walk`] compiled for AVX, with the 8-lane slab test.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx")]
+    fn walk_avx<
+        const ORDERED: bool,
+        const N: usize,
+        F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
+    >(
+        &self,
+        avx: Avx,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        on_leaf: F,
+    ) -> Result<bool, BvhError> {
+        self.walk_slab::<ORDERED, N, _, F>(stack, ray, SlabRay8::new(avx, ray), on_leaf)
     }
 
     /// [`WideBvh::walk`] with the slab test `slab` (made from `ray`).
@@ -733,44 +777,24 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        if W % 8 == 0 {
-            if let Some(avx) = Avx::detect() {
-                // SAFETY: `detect` found AVX on this CPU.
-                return unsafe { self.closest_triangle_avx(avx, stack, ray, blocks) };
-            }
-        }
-        self.closest_triangle_slab(stack, ray, blocks, SlabRay4::new(ray))
+        self.closest_triangle_by::<N, true>(stack, ray, blocks)
     }
 
-    /// [`WideBvh::closest_triangle_with`] compiled for AVX, with the 8-lane slab test.
-    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx")]
-    fn closest_triangle_avx<const N: usize>(
-        &self,
-        avx: Avx,
-        stack: &mut WideStack<N>,
-        ray: &Ray,
-        blocks: &[Triangle4],
-    ) -> Result<Option<(u32, Hit)>, BvhError> {
-        self.closest_triangle_slab(stack, ray, blocks, SlabRay8::new(avx, ray))
-    }
-
-    /// The body of [`WideBvh::closest_triangle_with`] with the slab test `slab`.
+    /// The body of [`WideBvh::closest_triangle_with`], on [`WideBvh::walk`] (`DISPATCH`) or
+    /// on [`WideBvh::walk_portable`].
     #[inline(always)]
-    fn closest_triangle_slab<const N: usize, S: SlabTest<W>>(
+    fn closest_triangle_by<const N: usize, const DISPATCH: bool>(
         &self,
         stack: &mut WideStack<N>,
         ray: &Ray,
         blocks: &[Triangle4],
-        slab: S,
     ) -> Result<Option<(u32, Hit)>, BvhError> {
         // The watertight set-up, once per ray, and only for rays that reach a leaf.
         let mut pre: Option<WatertightRay> = None;
         // The nearest candidate so far, its normal and point not yet computed (one per query).
         let mut best: Option<(&Triangle4, Deferred)> = None;
         let mut probe = *ray;
-        self.walk_slab::<true, N, _, _>(stack, ray, slab, |first, count, t_max| {
+        let on_leaf = |first, count, t_max: &mut f32| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
             let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             for block in leaf {
@@ -781,7 +805,12 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 }
             }
             Ok(false)
-        })?;
+        };
+        if DISPATCH {
+            self.walk::<true, N, _>(stack, ray, on_leaf)?
+        } else {
+            self.walk_portable::<true, N, _>(stack, ray, on_leaf)?
+        };
         let Some((block, d)) = best else {
             return Ok(None);
         };
@@ -861,44 +890,29 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<bool, BvhError> {
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        if W % 8 == 0 {
-            if let Some(avx) = Avx::detect() {
-                // SAFETY: `detect` found AVX on this CPU.
-                return unsafe { self.occluded_triangles_avx(avx, stack, ray, blocks) };
-            }
-        }
-        self.occluded_triangles_slab(stack, ray, blocks, SlabRay4::new(ray))
+        self.occluded_triangles_by::<N, true>(stack, ray, blocks)
     }
 
-    /// [`WideBvh::occluded_triangles_with`] compiled for AVX, with the 8-lane slab test.
-    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx")]
-    fn occluded_triangles_avx<const N: usize>(
-        &self,
-        avx: Avx,
-        stack: &mut WideStack<N>,
-        ray: &Ray,
-        blocks: &[Triangle4],
-    ) -> Result<bool, BvhError> {
-        self.occluded_triangles_slab(stack, ray, blocks, SlabRay8::new(avx, ray))
-    }
-
-    /// The body of [`WideBvh::occluded_triangles_with`] with the slab test `slab`.
+    /// The body of [`WideBvh::occluded_triangles_with`], on [`WideBvh::walk`] (`DISPATCH`)
+    /// or on [`WideBvh::walk_portable`].
     #[inline(always)]
-    fn occluded_triangles_slab<const N: usize, S: SlabTest<W>>(
+    fn occluded_triangles_by<const N: usize, const DISPATCH: bool>(
         &self,
         stack: &mut WideStack<N>,
         ray: &Ray,
         blocks: &[Triangle4],
-        slab: S,
     ) -> Result<bool, BvhError> {
         let mut pre: Option<WatertightRay> = None;
-        self.walk_slab::<false, N, _, _>(stack, ray, slab, |first, count, _| {
+        let on_leaf = |first, count, _: &mut f32| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
             let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             Ok(leaf.iter().any(|b| b.any(pre, ray)))
-        })
+        };
+        if DISPATCH {
+            self.walk::<false, N, _>(stack, ray, on_leaf)
+        } else {
+            self.walk_portable::<false, N, _>(stack, ray, on_leaf)
+        }
     }
 }
 
@@ -1097,7 +1111,7 @@ mod tests {
                 d = Vec3::new(d.x, 0.0, -0.0); // axis-aligned, signed zeros
             }
             let ray = Ray::segment(o, d, 0.0, if i % 3 == 0 { 15.0 } else { f32::INFINITY });
-            let four = bvh.closest_triangle_slab(&mut stack, &ray, &blocks, SlabRay4::new(&ray));
+            let four = bvh.closest_triangle_by::<BVH8_STACK_SIZE, false>(&mut stack, &ray, &blocks);
             let fast = bvh.closest_triangle_with(&mut stack, &ray, &blocks);
             let bits = |r: Result<Option<(u32, Hit)>, BvhError>| {
                 r.map(|h| {
@@ -1106,7 +1120,8 @@ mod tests {
             };
             assert_eq!(bits(fast), bits(four), "{ray:?}");
             hits += matches!(four, Ok(Some(_))) as usize;
-            let four = bvh.occluded_triangles_slab(&mut stack, &ray, &blocks, SlabRay4::new(&ray));
+            let four =
+                bvh.occluded_triangles_by::<BVH8_STACK_SIZE, false>(&mut stack, &ray, &blocks);
             assert_eq!(
                 bvh.occluded_triangles_with(&mut stack, &ray, &blocks),
                 four,
