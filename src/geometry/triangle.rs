@@ -190,7 +190,7 @@ impl Perm {
     /// cyclic order, swapped when `swap`: the one whose discriminant is `2 kz + swap`.
     #[inline]
     fn new(kz: u8, swap: bool) -> Self {
-        match 2 * kz.min(2) + swap as u8 {
+        match 2 * kz + swap as u8 {
             0 => Perm::Yzx,
             1 => Perm::Zyx,
             2 => Perm::Zxy,
@@ -204,14 +204,16 @@ impl Perm {
     #[inline]
     fn axes(self) -> [Axis; 3] {
         use Axis::{X, Y, Z};
-        match self {
-            Perm::Xyz => [X, Y, Z],
-            Perm::Xzy => [X, Z, Y],
-            Perm::Yxz => [Y, X, Z],
-            Perm::Yzx => [Y, Z, X],
-            Perm::Zxy => [Z, X, Y],
-            Perm::Zyx => [Z, Y, X],
-        }
+        // By discriminant.
+        const AXES: [[Axis; 3]; 6] = [
+            [Y, Z, X],
+            [Z, Y, X],
+            [Z, X, Y],
+            [X, Z, Y],
+            [X, Y, Z],
+            [Y, X, Z],
+        ];
+        AXES.get(self as usize).copied().unwrap_or([X, Y, Z])
     }
 
     /// The three vertices permuted to `(kx, ky, kz)`: one branch (the same for every triangle
@@ -242,40 +244,45 @@ impl WatertightRay {
     /// assert_eq!(hits.len(), 1);
     /// assert_eq!(hits[0].t, 1.0 / 3.0);
     /// ```
-    #[inline]
+    // Out of line: once per ray, and inlined into a BVH walk's leaf visitor it costs the walk
+    // more than the call (callgrind, bunny closest-hit).
+    #[inline(never)]
     pub fn new(ray: &Ray) -> Self {
-        let valid = ray.is_valid();
-        let d0 = if valid { ray.dir } else { Vec3::Z };
-        let sd = pow2_inv_scale(max_abs(d0));
-        let d = d0 * sd;
-        let m = d.abs();
+        let (o, dir) = (ray.origin, ray.dir);
+        let dv = Vec4::new(dir.x, dir.y, dir.z, 0.0);
+        // `max_abs(dir)` (the fourth lane, 0, changes no maximum of absolute values).
+        let m = dv.abs().max_element();
+        // Exactly `ray.is_valid()`: `0 x` is `±0` for a finite `x` and NaN otherwise, so a
+        // lane of `s` is NaN iff its component of `o` or `dir` is not finite or its `t` is
+        // NaN; a finite `dir` is non-zero iff `m > 0`.
+        let a = Vec4::new(o.x, o.y, o.z, dir.x) * Vec4::ZERO;
+        let s = a + Vec4::new(dir.y, dir.z, ray.t_min, ray.t_max) * Vec4::new(0.0, 0.0, 1.0, 1.0);
+        let valid = !s.is_nan_mask().any() & (m > 0.0);
+        let (d0, m0) = if valid { (dv, m) } else { (Vec4::Z, 1.0) };
+        let sd = pow2_inv_scale(m0);
+        let d = (d0 * sd).to_array();
+        let [mx, my, mz, _] = d.map(f32::abs);
         // Largest component (first of equals wins, as in pbrt's MaxComponentIndex).
-        let x_wins = (m.x >= m.y) & (m.x >= m.z);
-        let y_wins = !x_wins & (m.y >= m.z);
-        let kz = if x_wins {
+        let x_wins = (mx >= my) & (mx >= mz);
+        let y_wins = !x_wins & (my >= mz);
+        let kz: u8 = if x_wins {
             0
         } else if y_wins {
             1
         } else {
             2
         };
-        // (kx, ky, kz) = (kz + 1, kz + 2, kz) mod 3 before the swap.
-        let r = if x_wins {
-            d.yzx()
-        } else if y_wins {
-            d.zxy()
-        } else {
-            d
-        };
-        let dz = r.z;
-        let swap = dz < 0.0;
-        let (dx, dy) = if swap { (r.y, r.x) } else { (r.x, r.y) };
+        let coord = |k: u8| d.get(k as usize & 3).copied().unwrap_or(1.0);
+        let dz = coord(kz);
+        let perm = Perm::new(kz, dz < 0.0);
+        let axes = perm.axes();
+        let [kx, ky, _] = axes;
         // Three IEEE divisions in one (the fourth lane is unused).
-        let [sx, sy, sz, _] = (Vec4::new(dx, dy, 1.0, 1.0) / Vec4::splat(dz)).to_array();
-        let perm = Perm::new(kz, swap);
+        let [sx, sy, sz, _] =
+            (Vec4::new(coord(kx as u8), coord(ky as u8), 1.0, 1.0) / Vec4::splat(dz)).to_array();
         Self {
             perm,
-            axes: perm.axes(),
+            axes,
             sx,
             sy,
             sz,
