@@ -120,6 +120,94 @@ mod imp {
 
 pub(crate) use imp::F4;
 
+/// A group of f32 lanes with the slab test's operations: [`F4`] everywhere, and on x86
+/// [`avx::F8`], so that one generic loop tests a node in groups of either width. The
+/// constructors take `self`, which vouches for the instruction set (an `F8` exists only on a
+/// CPU with AVX).
+pub(crate) trait Lanes: Copy {
+    /// The number of lanes.
+    const LANES: usize;
+    /// `row[start .. start + LANES]` (`None` past the row's end).
+    fn load_from<const W: usize>(self, row: &[f32; W], start: usize) -> Option<Self>;
+    /// `x` in every lane.
+    fn splat_as(self, x: f32) -> Self;
+    /// Writes the lanes to `out[start .. start + LANES]` (nothing past its end).
+    fn store_to<const W: usize>(self, out: &mut [f32; W], start: usize);
+    /// Lane-wise `self - b`.
+    fn minus(self, b: Self) -> Self;
+    /// Lane-wise `self * b`.
+    fn times(self, b: Self) -> Self;
+    /// Lane-wise `if self > b { self } else { b }`.
+    fn max_or_b(self, b: Self) -> Self;
+    /// Lane-wise `if self < b { self } else { b }`.
+    fn min_or_b(self, b: Self) -> Self;
+    /// Bit `i` set where `self[i] <= b[i]`.
+    fn le_bits(self, b: Self) -> u32;
+}
+
+/// The `Lanes` methods that forward to a lane type's inherent `to_array`, `sub`, `mul`,
+/// `max_or`, `min_or` and `le_mask` (`F4` and `F8` spell them alike).
+macro_rules! forward_lane_ops {
+    () => {
+        #[inline(always)]
+        fn store_to<const W: usize>(self, out: &mut [f32; W], start: usize) {
+            if let Some(dst) = out.get_mut(start..start + Self::LANES) {
+                dst.copy_from_slice(&self.to_array());
+            }
+        }
+        #[inline(always)]
+        fn minus(self, b: Self) -> Self {
+            self.sub(b)
+        }
+        #[inline(always)]
+        fn times(self, b: Self) -> Self {
+            self.mul(b)
+        }
+        #[inline(always)]
+        fn max_or_b(self, b: Self) -> Self {
+            self.max_or(b)
+        }
+        #[inline(always)]
+        fn min_or_b(self, b: Self) -> Self {
+            self.min_or(b)
+        }
+        #[inline(always)]
+        fn le_bits(self, b: Self) -> u32 {
+            self.le_mask(b)
+        }
+    };
+}
+
+impl Lanes for F4 {
+    const LANES: usize = 4;
+    #[inline(always)]
+    fn load_from<const W: usize>(self, row: &[f32; W], start: usize) -> Option<Self> {
+        Some(F4::load(row.get(start..start + 4)?.try_into().ok()?))
+    }
+    #[inline(always)]
+    fn splat_as(self, x: f32) -> Self {
+        F4::splat(x)
+    }
+    forward_lane_ops!();
+}
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+impl Lanes for avx::F8 {
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn load_from<const W: usize>(self, row: &[f32; W], start: usize) -> Option<Self> {
+        Some(avx::F8::load(
+            self.avx(),
+            row.get(start..start + 8)?.try_into().ok()?,
+        ))
+    }
+    #[inline(always)]
+    fn splat_as(self, x: f32) -> Self {
+        avx::F8::splat(self.avx(), x)
+    }
+    forward_lane_ops!();
+}
+
 /// Eight f32 lanes in one AVX register, for the 8-wide slab test on x86 CPUs that have AVX,
 /// chosen at run time ([`Avx::detect`]): the same single IEEE operations as [`F4`]
 /// (`VMAXPS`/`VMINPS` are `MAXPS`/`MINPS` on eight lanes, NaN and equal operands included),
@@ -154,6 +242,11 @@ pub(crate) mod avx {
     // `Avx` token, so AVX is available whenever one exists; the loads and stores go through
     // references to `[f32; 8]`, valid for 32 bytes (unaligned access instructions).
     impl F8 {
+        /// The token this value proves: it exists, so AVX does.
+        #[inline(always)]
+        pub(crate) fn avx(self) -> Avx {
+            Avx(())
+        }
         #[inline(always)]
         pub(crate) fn load(_: Avx, a: &[f32; 8]) -> Self {
             Self(unsafe { _mm256_loadu_ps(a.as_ptr()) })

@@ -4,7 +4,7 @@
 use super::aabb::{inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::lanes::avx::{Avx, F8};
-use super::lanes::F4;
+use super::lanes::{Lanes, F4};
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
 use super::traverse::{closest_step, far_bound, widen_max, widen_min};
 use super::wide_node::{WideNode, EMPTY_CHILD, EMPTY_SLOT};
@@ -149,35 +149,47 @@ impl<const N: usize> Default for WideStack<N> {
     }
 }
 
-/// The per-ray part of the 4-wide slab test: origin, `1 / d` and the entry-plane choice per
-/// axis, each axis splatted across the four child lanes.
+/// The per-ray part of the wide slab test: origin, `1 / d`, the entry and exit planes per
+/// axis, each axis splatted across a group of lanes `L` ([`F4`]; [`F8`] in [`SlabRay8`]).
 #[derive(Clone, Copy)]
-struct SlabRay4 {
-    origin: [F4; 3],
-    inv: [F4; 3],
+pub(crate) struct SlabRay<L> {
+    origin: [L; 3],
+    inv: [L; 3],
     /// Per axis: the node row ([`WideNode::rows`]) of the entry plane (the box minimum, or the
     /// maximum when `1 / d` is negative) and of the exit plane.
     entry: [usize; 3],
     exit: [usize; 3],
     /// `t_min` widened by [`PRUNE_MARGIN`](crate::bvh::PRUNE_MARGIN).
-    t_min: F4,
+    t_min: L,
 }
+
+/// The four-lane slab test (SSE2, NEON or scalar), for every width and CPU.
+type SlabRay4 = SlabRay<F4>;
 
 impl SlabRay4 {
     #[inline(always)]
     fn new(ray: &Ray) -> Self {
+        SlabRay::with(ray, F4::splat)
+    }
+}
+
+impl<L: Lanes> SlabRay<L> {
+    /// The test for `ray`, its lanes made by `splat`.
+    #[inline(always)]
+    fn with(ray: &Ray, splat: impl Fn(f32) -> L) -> Self {
         let inv = inv_dir(ray.dir);
         let o = ray.origin;
+        let (entry, exit) = planes(inv);
         Self {
-            origin: [F4::splat(o.x), F4::splat(o.y), F4::splat(o.z)],
-            inv: [F4::splat(inv.x), F4::splat(inv.y), F4::splat(inv.z)],
-            entry: planes(inv).0,
-            exit: planes(inv).1,
-            t_min: F4::splat(widen_min(ray.t_min)),
+            origin: [splat(o.x), splat(o.y), splat(o.z)],
+            inv: [splat(inv.x), splat(inv.y), splat(inv.z)],
+            entry,
+            exit,
+            t_min: splat(widen_min(ray.t_min)),
         }
     }
 
-    /// The four children's boxes against the segment `(t_min, t_max)` whose widened far end
+    /// The children's boxes against the segment `(t_min, t_max)` whose widened far end
     /// is `t_wide` (`widen_max(t_max)`): lane `i` decides exactly as
     /// `ray_aabb(origin, inv, t_min, t_wide, box_i)` and returns its entry distance (test
     /// `slab_ray4_matches_ray_aabb_bit_for_bit`). Returns the bitmask of boxes hit and the
@@ -194,18 +206,19 @@ impl SlabRay4 {
     /// The entry and exit planes are node rows chosen once per ray ([`WideNode::rows`]), so
     /// no branch or select depends on the ray's direction.
     ///
-    /// A `W`-wide node is tested as `W / 4` independent groups of four lanes (`W` must be a
-    /// multiple of 4, at most 32: checked at compile time).
+    /// A `W`-wide node is tested as `W / L::LANES` independent groups of lanes (`W` must be a
+    /// multiple of 4, at most 32, checked at compile time, and of `L::LANES`, which
+    /// [`SlabRay8`] checks).
     #[inline(always)]
     fn test_groups<const W: usize>(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
         const { assert!(W % 4 == 0 && W > 0 && W <= 32) };
         let rows = node.rows();
         let mut mask = 0u32;
         let mut t_entry = [0.0f32; W];
-        for group in 0..W / 4 {
-            let lanes = 4 * group..4 * group + 4;
+        for group in 0..W / L::LANES {
+            let start = L::LANES * group;
             let mut t0 = self.t_min;
-            let mut t1 = F4::splat(t_wide);
+            let mut t1 = self.t_min.splat_as(t_wide);
             for axis in 0..3 {
                 let (Some(o), Some(inv), Some(&entry), Some(&exit)) = (
                     self.origin.get(axis),
@@ -216,23 +229,21 @@ impl SlabRay4 {
                     continue;
                 };
                 let (Some(entry), Some(exit)) = (
-                    four(&rows[entry & 7], lanes.clone()),
-                    four(&rows[exit & 7], lanes.clone()),
+                    o.load_from(&rows[entry & 7], start),
+                    o.load_from(&rows[exit & 7], start),
                 ) else {
                     continue;
                 };
-                let near = F4::load(entry).sub(*o).mul(*inv);
-                let far = F4::load(exit).sub(*o).mul(*inv);
-                t0 = near.max_or(t0);
-                t1 = far.min_or(t1);
+                let near = entry.minus(*o).times(*inv);
+                let far = exit.minus(*o).times(*inv);
+                t0 = near.max_or_b(t0);
+                t1 = far.min_or_b(t1);
             }
             let t1 = t1
-                .mul(F4::splat(SLAB_FAR_SCALE))
-                .max_or(t1.mul(F4::splat(SLAB_FAR_SCALE_NEG)));
-            mask |= t0.le_mask(t1) << (4 * group);
-            if let Some(out) = t_entry.get_mut(lanes) {
-                out.copy_from_slice(&t0.to_array());
-            }
+                .times(t1.splat_as(SLAB_FAR_SCALE))
+                .max_or_b(t1.times(t1.splat_as(SLAB_FAR_SCALE_NEG)));
+            mask |= t0.le_bits(t1) << start;
+            t0.store_to(&mut t_entry, start);
         }
         (mask, t_entry)
     }
@@ -254,17 +265,13 @@ impl<const W: usize> SlabTest<W> for SlabRay4 {
     }
 }
 
-/// [`SlabRay4`] with eight lanes per group (AVX), for widths that are multiples of 8: the same
-/// operations in the same order on each lane, so the same decisions and entry bits.
+/// The slab test in groups of eight lanes (AVX), for widths that are multiples of 8: the same
+/// operations in the same order on each lane as [`SlabRay4`], so the same decisions and entry
+/// bits.
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[derive(Clone, Copy)]
 pub(crate) struct SlabRay8 {
-    origin: [F8; 3],
-    inv: [F8; 3],
-    entry: [usize; 3],
-    exit: [usize; 3],
-    t_min: F8,
-    avx: Avx,
+    wide: SlabRay<F8>,
     /// The four-lane test, for widths that are not a multiple of 8 (the dispatch never makes
     /// a `SlabRay8` for them; for the others this is never read, and optimised away).
     quad: SlabRay4,
@@ -274,16 +281,8 @@ pub(crate) struct SlabRay8 {
 impl SlabRay8 {
     #[inline(always)]
     pub(crate) fn new(avx: Avx, ray: &Ray) -> Self {
-        let inv = inv_dir(ray.dir);
-        let o = ray.origin;
-        let splat = |x: f32| F8::splat(avx, x);
         Self {
-            origin: [splat(o.x), splat(o.y), splat(o.z)],
-            inv: [splat(inv.x), splat(inv.y), splat(inv.z)],
-            entry: planes(inv).0,
-            exit: planes(inv).1,
-            t_min: splat(widen_min(ray.t_min)),
-            avx,
+            wide: SlabRay::with(ray, |x| F8::splat(avx, x)),
             quad: SlabRay4::new(ray),
         }
     }
@@ -291,58 +290,15 @@ impl SlabRay8 {
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 impl<const W: usize> SlabTest<W> for SlabRay8 {
-    /// [`SlabRay4::test_groups`] on groups of eight lanes (on four for a width that is not a
+    /// [`SlabRay::test_groups`] on groups of eight lanes (of four for a width that is not a
     /// multiple of 8).
     #[inline(always)]
     fn test(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
         if W % 8 != 0 {
             return self.quad.test_groups(node, t_wide);
         }
-        const { assert!(W <= 32) };
-        let rows = node.rows();
-        let mut mask = 0u32;
-        let mut t_entry = [0.0f32; W];
-        for group in 0..W / 8 {
-            let lanes = 8 * group..8 * group + 8;
-            let mut t0 = self.t_min;
-            let mut t1 = F8::splat(self.avx, t_wide);
-            for axis in 0..3 {
-                let (Some(o), Some(inv), Some(&entry), Some(&exit)) = (
-                    self.origin.get(axis),
-                    self.inv.get(axis),
-                    self.entry.get(axis),
-                    self.exit.get(axis),
-                ) else {
-                    continue;
-                };
-                let (Some(entry), Some(exit)) = (
-                    eight(&rows[entry & 7], lanes.clone()),
-                    eight(&rows[exit & 7], lanes.clone()),
-                ) else {
-                    continue;
-                };
-                let near = F8::load(self.avx, entry).sub(*o).mul(*inv);
-                let far = F8::load(self.avx, exit).sub(*o).mul(*inv);
-                t0 = near.max_or(t0);
-                t1 = far.min_or(t1);
-            }
-            let t1 = t1
-                .mul(F8::splat(self.avx, SLAB_FAR_SCALE))
-                .max_or(t1.mul(F8::splat(self.avx, SLAB_FAR_SCALE_NEG)));
-            mask |= t0.le_mask(t1) << (8 * group);
-            if let Some(out) = t_entry.get_mut(lanes) {
-                out.copy_from_slice(&t0.to_array());
-            }
-        }
-        (mask, t_entry)
+        self.wide.test_groups(node, t_wide)
     }
-}
-
-/// Lanes `lanes` (eight of them) of a row of `W` lanes.
-#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-#[inline(always)]
-fn eight<const W: usize>(row: &[f32; W], lanes: core::ops::Range<usize>) -> Option<&[f32; 8]> {
-    row.get(lanes).and_then(|s| s.try_into().ok())
 }
 
 /// Per axis, the node rows ([`WideNode::rows`]) of a ray's entry and exit planes: the box
@@ -352,12 +308,6 @@ fn planes(inv: glam::Vec3) -> ([usize; 3], [usize; 3]) {
     let neg = |x: f32| 3 * usize::from(x.is_sign_negative());
     let (nx, ny, nz) = (neg(inv.x), neg(inv.y), neg(inv.z));
     ([nx, 1 + ny, 2 + nz], [3 - nx, 4 - ny, 5 - nz])
-}
-
-/// Lanes `lanes` (four of them) of a row of `W` lanes.
-#[inline(always)]
-fn four<const W: usize>(row: &[f32; W], lanes: core::ops::Range<usize>) -> Option<&[f32; 4]> {
-    row.get(lanes).and_then(|s| s.try_into().ok())
 }
 
 impl<'a, const W: usize> WideBvh<'a, W> {
