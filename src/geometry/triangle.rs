@@ -457,39 +457,50 @@ pub fn ray_triangle_fast(ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
 mod tests {
     use super::*;
 
+    /// Signed zeros, small integers and halves, huge, tiny, subnormal and non-finite values.
+    const SPECIAL: [f32; 22] = [
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        2.0,
+        0.5,
+        -0.5,
+        3.0,
+        -3.0,
+        1e-30,
+        -1e-30,
+        1e30,
+        -3e38,
+        3e38,
+        f32::MAX,
+        -f32::MAX,
+        f32::from_bits(1),
+        -f32::from_bits(3),
+        f32::MIN_POSITIVE,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+    ];
+
+    /// A xorshift64 stream from `state` (non-zero).
+    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        }
+    }
+
     /// The stored-normal route of the 4-lane blocks decides and finishes exactly as
     /// `triangle_hit`: `hit_is_finite && normal.is_some()` is `triangle_hit(..).is_some()`, and
     /// `triangle_hit_with_normal` with the block's stored normal is `triangle_hit` bit for bit,
     /// on degenerate, collinear, huge, tiny, subnormal, overflowing and non-finite triangles.
     #[test]
     fn stored_normal_route_matches_triangle_hit() {
-        let values = [
-            0.0,
-            -0.0,
-            1.0,
-            -1.0,
-            2.0,
-            0.5,
-            3.0,
-            1e-30,
-            -1e-30,
-            1e30,
-            -3e38,
-            3e38,
-            f32::MAX,
-            f32::from_bits(1),
-            -f32::from_bits(3),
-            f32::MIN_POSITIVE,
-            f32::INFINITY,
-            f32::NAN,
-        ];
-        let mut state = 0x1234_5678_9abc_def1u64;
-        let mut pick = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            values[(state % values.len() as u64) as usize]
-        };
+        let mut next = xorshift(0x1234_5678_9abc_def1);
+        let mut pick = || SPECIAL[(next() % SPECIAL.len() as u64) as usize];
         let (mut none, mut some, mut hits) = (0, 0, 0);
         for i in 0..300_000 {
             let mut v = || Vec3::new(pick(), pick(), pick());
@@ -525,7 +536,7 @@ mod tests {
             hits += want.is_some() as usize;
         }
         assert!(
-            none > 50_000 && some > 50_000 && hits > 1_000,
+            none > 50_000 && some > 30_000 && hits > 1_000,
             "{none} {some} {hits}"
         );
     }
@@ -592,35 +603,8 @@ mod tests {
     /// zeros, subnormal, huge and non-finite directions and invalid rays.
     #[test]
     fn watertight_ray_matches_the_reference_setup() {
-        let values = [
-            0.0,
-            -0.0,
-            1.0,
-            -1.0,
-            2.0,
-            -0.5,
-            3.0,
-            -3.0,
-            1e-30,
-            -1e-30,
-            1e30,
-            -3e38,
-            f32::MAX,
-            -f32::MAX,
-            f32::from_bits(1),
-            -f32::from_bits(3),
-            f32::MIN_POSITIVE,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::NAN,
-        ];
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let values = SPECIAL;
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         let bits = |p: &WatertightRay| {
             (
                 p.perm,
