@@ -467,7 +467,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
 
     /// [`WideBvh::walk`] with the slab test `slab` (made from `ray`).
     #[inline(always)]
-    pub(crate) fn walk_slab<
+    fn walk_slab<
         const ORDERED: bool,
         const N: usize,
         S: SlabTest<W>,
@@ -721,19 +721,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// let hit = owned.as_bvh4().closest_triangle_with(&mut stack, &ray, &blocks).unwrap();
     /// assert_eq!(hit.map(|(id, h)| (id, h.t)), Some((0, 2.0)));
     /// ```
+    #[inline]
     pub fn closest_triangle_with<const N: usize>(
-        &self,
-        stack: &mut WideStack<N>,
-        ray: &Ray,
-        blocks: &[Triangle4],
-    ) -> Result<Option<(u32, Hit)>, BvhError> {
-        self.closest_triangle_by::<N, true>(stack, ray, blocks)
-    }
-
-    /// The body of [`WideBvh::closest_triangle_with`], on [`WideBvh::walk`] (`DISPATCH`) or
-    /// on [`WideBvh::walk_portable`].
-    #[inline(always)]
-    fn closest_triangle_by<const N: usize, const DISPATCH: bool>(
         &self,
         stack: &mut WideStack<N>,
         ray: &Ray,
@@ -744,7 +733,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         // The nearest candidate so far, its normal and point not yet computed (one per query).
         let mut best: Option<(&Triangle4, Deferred)> = None;
         let mut probe = *ray;
-        let on_leaf = |first, count, t_max: &mut f32| {
+        self.walk::<true, N, _>(stack, ray, |first, count, t_max| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
             let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             for block in leaf {
@@ -755,12 +744,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 }
             }
             Ok(false)
-        };
-        if DISPATCH {
-            self.walk::<true, N, _>(stack, ray, on_leaf)?
-        } else {
-            self.walk_portable::<true, N, _>(stack, ray, on_leaf)?
-        };
+        })?;
         let Some((block, d)) = best else {
             return Ok(None);
         };
@@ -834,35 +818,19 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// let ray = Ray::segment(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z, 0.0, 3.0);
     /// assert_eq!(owned.as_bvh4().occluded_triangles_with(&mut stack, &ray, &blocks), Ok(true));
     /// ```
+    #[inline]
     pub fn occluded_triangles_with<const N: usize>(
         &self,
         stack: &mut WideStack<N>,
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<bool, BvhError> {
-        self.occluded_triangles_by::<N, true>(stack, ray, blocks)
-    }
-
-    /// The body of [`WideBvh::occluded_triangles_with`], on [`WideBvh::walk`] (`DISPATCH`)
-    /// or on [`WideBvh::walk_portable`].
-    #[inline(always)]
-    fn occluded_triangles_by<const N: usize, const DISPATCH: bool>(
-        &self,
-        stack: &mut WideStack<N>,
-        ray: &Ray,
-        blocks: &[Triangle4],
-    ) -> Result<bool, BvhError> {
         let mut pre: Option<WatertightRay> = None;
-        let on_leaf = |first, count, _: &mut f32| {
+        self.walk::<false, N, _>(stack, ray, |first, count, _| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
             let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
             Ok(leaf.iter().any(|b| b.any(pre, ray)))
-        };
-        if DISPATCH {
-            self.walk::<false, N, _>(stack, ray, on_leaf)
-        } else {
-            self.walk_portable::<false, N, _>(stack, ray, on_leaf)
-        }
+        })
     }
 }
 
@@ -1026,12 +994,54 @@ mod tests {
         assert!(compared > 80_000 && hits > 2_000, "{compared} {hits}");
     }
 
-    /// On a CPU with AVX, the 8-wide block queries run the AVX walk; they return the same
-    /// hits, bit for bit, as the four-lane walk over the same tree, on rays from everywhere
-    /// (inside the mesh, far away, axis-aligned, grazing, degenerate).
+    /// A leaf visit: first slot, slot count, and the bits of `t_max` at the visit.
+    #[cfg(feature = "obvhs")]
+    type Visit = (u32, u32, u32);
+
+    /// The leaves a closest-hit (`ORDERED`) or occlusion walk over `bvh` visits along `ray`,
+    /// in order, with the `t_max` they were visited under, and how the walk ended: the AVX
+    /// build of [`WideBvh::walk`] where the CPU has AVX, or [`WideBvh::walk_portable`]. The
+    /// leaf callback tests the leaf's blocks as the block queries do (shrinking `t_max` to
+    /// each hit, or stopping at the first blocker).
+    #[cfg(feature = "obvhs")]
+    fn leaves_visited<const ORDERED: bool>(
+        bvh: &Bvh8<'_>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+        portable: bool,
+    ) -> (Vec<Visit>, Result<bool, BvhError>) {
+        let pre = WatertightRay::new(ray);
+        let mut visited = Vec::new();
+        let mut probe = *ray;
+        let on_leaf = |first, count, t_max: &mut f32| {
+            visited.push((first, count, t_max.to_bits()));
+            for block in Bvh8::leaf_blocks(first, count, blocks)? {
+                probe.t_max = *t_max;
+                if let Some((_, hit)) = block.closest(&pre, &probe) {
+                    if !ORDERED {
+                        return Ok(true);
+                    }
+                    *t_max = hit.t;
+                }
+            }
+            Ok(false)
+        };
+        let mut stack = Bvh8Stack::new();
+        let ended = if portable {
+            bvh.walk_portable::<ORDERED, BVH8_STACK_SIZE, _>(&mut stack, ray, on_leaf)
+        } else {
+            bvh.walk::<ORDERED, BVH8_STACK_SIZE, _>(&mut stack, ray, on_leaf)
+        };
+        (visited, ended)
+    }
+
+    /// On a CPU with AVX, walks over an 8-wide BVH run the AVX build; they visit the same
+    /// leaves in the same order under the same `t_max`, and end the same way, as the
+    /// four-lane walk over the same tree, for closest-hit and occlusion walks, on rays from
+    /// everywhere (inside the mesh, far away, axis-aligned with signed zeros, bounded).
     #[cfg(all(feature = "obvhs", any(target_arch = "x86", target_arch = "x86_64")))]
     #[test]
-    fn avx_block_queries_equal_the_four_lane_walk_bit_for_bit() {
+    fn avx_walk_visits_what_the_four_lane_walk_visits() {
         use crate::bvh::{build_bvh8, BuildQuality};
         if Avx::detect().is_none() {
             return;
@@ -1052,8 +1062,7 @@ mod tests {
         let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
         let blocks = owned.triangle_blocks(&tris);
         let bvh = owned.as_bvh8();
-        let mut stack = Bvh8Stack::new();
-        let (mut hits, mut blocked) = (0, 0);
+        let (mut shrunk, mut blocked) = (0, 0);
         for i in 0..20_000 {
             let o = Vec3::new(unit(), unit(), unit()) * 40.0 - 20.0;
             let mut d = Vec3::new(unit(), unit(), unit()) - 0.5;
@@ -1061,24 +1070,21 @@ mod tests {
                 d = Vec3::new(d.x, 0.0, -0.0); // axis-aligned, signed zeros
             }
             let ray = Ray::segment(o, d, 0.0, if i % 3 == 0 { 15.0 } else { f32::INFINITY });
-            let four = bvh.closest_triangle_by::<BVH8_STACK_SIZE, false>(&mut stack, &ray, &blocks);
-            let fast = bvh.closest_triangle_with(&mut stack, &ray, &blocks);
-            let bits = |r: Result<Option<(u32, Hit)>, BvhError>| {
-                r.map(|h| {
-                    h.map(|(id, h)| (id, h.t.to_bits(), h.point.to_array().map(f32::to_bits)))
-                })
-            };
-            assert_eq!(bits(fast), bits(four), "{ray:?}");
-            hits += matches!(four, Ok(Some(_))) as usize;
-            let four =
-                bvh.occluded_triangles_by::<BVH8_STACK_SIZE, false>(&mut stack, &ray, &blocks);
+            let four = leaves_visited::<true>(&bvh, &ray, &blocks, true);
             assert_eq!(
-                bvh.occluded_triangles_with(&mut stack, &ray, &blocks),
+                leaves_visited::<true>(&bvh, &ray, &blocks, false),
                 four,
                 "{ray:?}"
             );
-            blocked += (four == Ok(true)) as usize;
+            shrunk += four.0.windows(2).any(|w| w[0].2 != w[1].2) as usize;
+            let four = leaves_visited::<false>(&bvh, &ray, &blocks, true);
+            assert_eq!(
+                leaves_visited::<false>(&bvh, &ray, &blocks, false),
+                four,
+                "{ray:?}"
+            );
+            blocked += (four.1 == Ok(true)) as usize;
         }
-        assert!(hits > 3_000 && blocked > 3_000, "{hits} {blocked}");
+        assert!(shrunk > 1_000 && blocked > 3_000, "{shrunk} {blocked}");
     }
 }
