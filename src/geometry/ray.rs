@@ -1,4 +1,4 @@
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// A ray `origin + t * dir` restricted to `t` in the open interval `(t_min, t_max)`.
 ///
@@ -79,21 +79,15 @@ impl Ray {
     /// ```
     #[inline]
     pub fn is_valid(&self) -> bool {
-        // On the bit patterns, without branches (every query starts here): `|x|` below the
-        // infinity pattern is finite, at most it is not NaN, and a direction whose three `|x|`
-        // are all zero is `±0` in every component.
-        let abs = |x: f32| x.to_bits() & 0x7fff_ffff;
-        let finite = |x: f32| abs(x) < 0x7f80_0000;
+        // In two 4-lane operations, without branches (every query starts here): `0 x` is
+        // `±0` for a finite `x` and NaN otherwise, and `t + ±0` is NaN exactly when `t` is
+        // (`±inf + ±0` is `±inf`), so a lane of `s` is NaN iff its origin or direction
+        // component is not finite or its `t` is NaN; a finite direction is non-zero iff its
+        // largest `|x|` is positive.
         let (o, d) = (self.origin, self.dir);
-        finite(o.x)
-            & finite(o.y)
-            & finite(o.z)
-            & finite(d.x)
-            & finite(d.y)
-            & finite(d.z)
-            & (abs(d.x) | abs(d.y) | abs(d.z) != 0)
-            & (abs(self.t_min) <= 0x7f80_0000)
-            & (abs(self.t_max) <= 0x7f80_0000)
+        let zeros = Vec4::new(o.x, o.y, o.z, d.x) * Vec4::ZERO;
+        let s = zeros + Vec4::new(d.y, d.z, self.t_min, self.t_max) * Vec4::new(0.0, 0.0, 1.0, 1.0);
+        !s.is_nan_mask().any() & (d.abs().max_element() > 0.0)
     }
 }
 
