@@ -44,6 +44,27 @@ pub fn inv_dir(dir: Vec3) -> Vec3 {
     Vec3::new(1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z)
 }
 
+/// The reciprocal that far-plane distances are computed with, and whether those distances
+/// still need [`pad_far`] afterwards: for a segment starting at `t_min >= 0`, `1 / d` scaled
+/// by [`SLAB_FAR_SCALE`] once per ray (the padded reciprocal of madmann91's `bvh` library);
+/// otherwise `1 / d` itself, each distance padded after the product.
+///
+/// Why the two are equally conservative: the exact far distance `F = (b - o) / d` is computed
+/// either as `fl(fl(fl(b - o) · fl(1/d)) · S)` or as `fl(fl(b - o) · fl(fl(1/d) · S))`: `F · S`
+/// under four roundings in both, so Ize's bound `S (1 - u)^4 >= 1` covers both when `F >= 0`.
+/// Scaling the product grows a negative distance toward zero, but scaling the reciprocal
+/// grows it away from zero, which could cull a flat box crossed at negative `t`; a negative
+/// distance is exactly a negative `F` (IEEE subtraction and multiplication keep the exact
+/// sign), so with `t_min >= 0` such a box is behind the segment and culled rightly.
+#[inline(always)]
+pub(super) fn far_reciprocal(inv: f32, t_min: f32) -> (f32, bool) {
+    if t_min >= 0.0 {
+        (inv * SLAB_FAR_SCALE, false)
+    } else {
+        (inv, true)
+    }
+}
+
 /// Conservative ray/box slab test (Kay & Kajiya 1986 slabs; Ize 2013 robust far bound).
 ///
 /// Returns the entry distance `max(t_min, t_near)` when the segment `[t_min, t_max]` of
@@ -51,8 +72,11 @@ pub fn inv_dir(dir: Vec3) -> Vec3 {
 /// [`inv_dir`]`(dir)`. Boundaries count as inside.
 ///
 /// Robustness:
-/// - `t_far` (and `t_max`) are scaled by [`SLAB_FAR_SCALE`], so rounding never culls a box
-///   the exact ray touches;
+/// - the far distances (and `t_max`) are grown by [`SLAB_FAR_SCALE`], so rounding never
+///   culls a box the exact ray touches: for `t_min >= 0` the far distances are computed with
+///   `1 / d` scaled by it (one multiplication per ray in the BVH walks), otherwise each
+///   distance is scaled toward +infinity, which is as conservative (its proof is at the
+///   crate-private `far_reciprocal`);
 /// - a slab distance that is NaN (`0 * inf`: a ray parallel to an axis whose origin lies
 ///   exactly on the slab plane, including `-0.0` direction components) or a NaN box coordinate
 ///   imposes no constraint on that axis, so the test errs toward "hit";
@@ -91,6 +115,7 @@ pub fn ray_aabb(
         (origin.z, inv_dir.z, min.z, max.z),
     ];
     for (o, inv, lo, hi) in axes {
+        let (inv_far, pad_product) = far_reciprocal(inv, t_min);
         // Pick the entry plane by the sign of 1/d (pbrt's dirIsNeg), not by comparing the two
         // distances: with a parallel ray on a face one distance is NaN and cannot be ordered.
         let (entry, exit) = if inv.is_sign_negative() {
@@ -99,7 +124,8 @@ pub fn ray_aabb(
             (lo, hi)
         };
         let near = (entry - o) * inv;
-        let far = pad_far((exit - o) * inv);
+        let far = (exit - o) * inv_far;
+        let far = if pad_product { pad_far(far) } else { far };
         // A NaN distance fails both comparisons and leaves the interval unchanged.
         if near > t0 {
             t0 = near;
@@ -143,6 +169,46 @@ pub(super) fn special_values(seed: u64) -> impl FnMut() -> f32 {
     }
 }
 
+/// For the box-test tests: an endless seeded draw of `(origin, dir, t_min, lo, hi)` whose box
+/// the ray leaves on one axis within a few ulps of where it enters it on another (non-dyadic
+/// coordinates, crossings at positive and negative `t`, `t_min` zero, positive or negative),
+/// so that the rounding of each slab distance and of the padding decides hit or miss.
+#[cfg(test)]
+pub(super) fn grazing_cases(seed: u64) -> impl FnMut() -> (Vec3, Vec3, f32, Vec3, Vec3) {
+    let mut state = seed;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    move || {
+        let mut unit = || (next() >> 40) as f32 / (1u64 << 24) as f32;
+        let o = Vec3::new(unit(), unit(), unit()) * 8.0 - 4.0;
+        let d = Vec3::new(unit(), unit(), unit()) * 2.0 - 1.0;
+        let t_exit = unit() * 12.0 - 4.0;
+        let t_min = [0.0, unit(), -8.0 * unit()][(next() % 3) as usize];
+        let ulps = (next() % 17) as i32 - 8;
+        let t_entry = f32::from_bits(t_exit.to_bits().wrapping_add_signed(ulps));
+        let a = (next() % 3) as usize;
+        let b = (a + 1) % 3;
+        let (mut lo, mut hi) = ([-1e3f32; 3], [1e3f32; 3]);
+        // Axis a: the exit plane at t_exit; axis b: the entry plane at t_entry.
+        let (exit, entry) = (o[a] + t_exit * d[a], o[b] + t_entry * d[b]);
+        (lo[a], hi[a]) = if d[a] > 0.0 {
+            (exit - 64.0, exit)
+        } else {
+            (exit, exit + 64.0)
+        };
+        (lo[b], hi[b]) = if d[b] > 0.0 {
+            (entry, entry + 64.0)
+        } else {
+            (entry - 64.0, entry)
+        };
+        (o, d, t_min, Vec3::from_array(lo), Vec3::from_array(hi))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,6 +245,58 @@ mod tests {
         assert_eq!(ray_aabb(o, inv, 0.0, 9.0, Vec3::ONE, Vec3::ZERO), None);
         assert_eq!(ray_aabb(o, inv, f32::NAN, 9.0, Vec3::ZERO, Vec3::ONE), None);
         assert_eq!(ray_aabb(o, inv, 0.0, f32::NAN, Vec3::ZERO, Vec3::ONE), None);
+    }
+
+    #[test]
+    fn flat_boxes_are_hit_at_negative_and_positive_t() {
+        // A box of zero width in x, crossed at t = -1 and at t = 1: its near and far
+        // distances are equal, so only the padding keeps it. At negative t the far distance
+        // must grow toward zero, which the padded reciprocal would not do (it is used for
+        // t_min >= 0 only).
+        let (o, inv) = (Vec3::ZERO, inv_dir(Vec3::X));
+        let behind = (Vec3::new(-1.0, -1.0, -1.0), Vec3::new(-1.0, 1.0, 1.0));
+        let ahead = (Vec3::new(1.0, -1.0, -1.0), Vec3::new(1.0, 1.0, 1.0));
+        assert_eq!(
+            ray_aabb(o, inv, -10.0, 10.0, behind.0, behind.1),
+            Some(-1.0)
+        );
+        assert_eq!(ray_aabb(o, inv, -10.0, 10.0, ahead.0, ahead.1), Some(1.0));
+        assert_eq!(ray_aabb(o, inv, 0.0, 10.0, ahead.0, ahead.1), Some(1.0));
+        assert_eq!(ray_aabb(o, inv, 0.0, 10.0, behind.0, behind.1), None);
+        // The same along -x (a negative reciprocal).
+        let inv = inv_dir(-Vec3::X);
+        assert_eq!(ray_aabb(o, inv, -10.0, 10.0, ahead.0, ahead.1), Some(-1.0));
+        assert_eq!(ray_aabb(o, inv, 0.0, 10.0, behind.0, behind.1), Some(1.0));
+        // The padded reciprocal itself: one rounding of 1/d times SLAB_FAR_SCALE.
+        assert_eq!(far_reciprocal(0.5, 0.0), (0.5 * SLAB_FAR_SCALE, false));
+        assert_eq!(far_reciprocal(-0.5, -0.0), (-0.5 * SLAB_FAR_SCALE, false));
+        assert_eq!(far_reciprocal(0.5, -1e-30), (0.5, true));
+    }
+
+    /// Conservative: wherever the exact ray (in f64) overlaps a box over `[t_min, t_max]`,
+    /// `ray_aabb` reports a hit, on boxes it leaves within a few ulps of entering them.
+    #[test]
+    fn ray_aabb_is_conservative_on_grazing_boxes() {
+        let mut case = grazing_cases(0x0bad_5eed_1234_5678u64);
+        let (mut tight, mut culled) = (0, 0);
+        for _ in 0..200_000 {
+            let (o, d, t_min, lo, hi) = case();
+            let (mut t0, mut t1) = (f64::from(t_min), f64::INFINITY);
+            for a in 0..3 {
+                let (oa, da) = (f64::from(o[a]), f64::from(d[a]));
+                let (n, f) = ((f64::from(lo[a]) - oa) / da, (f64::from(hi[a]) - oa) / da);
+                t0 = t0.max(n.min(f));
+                t1 = t1.min(n.max(f));
+            }
+            let got = ray_aabb(o, inv_dir(d), t_min, f32::INFINITY, lo, hi);
+            // The f64 slab distances are within 1e-15 relative of the exact ones.
+            if t0 <= t1 - 1e-12 * t1.abs() {
+                assert!(got.is_some(), "{o} {d} {t_min} {lo} {hi}: exact {t0} {t1}");
+                tight += ((t1 - t0) < 1e-6 * t1.abs()) as u32;
+            }
+            culled += got.is_none() as u32;
+        }
+        assert!(tight > 20_000 && culled > 20_000, "{tight} {culled}");
     }
 
     #[test]

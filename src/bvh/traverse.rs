@@ -1,4 +1,4 @@
-use super::aabb::{inv_dir, pad_far, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
+use super::aabb::{far_reciprocal, inv_dir, pad_far, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 use super::node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
 use crate::{Hit, Ray};
 use glam::{BVec4A, Vec4};
@@ -305,6 +305,10 @@ pub(super) fn far_bound(t_max: f32) -> f32 {
 struct SlabRay {
     origin: Vec4,
     inv: Vec4,
+    /// The reciprocal of the far planes ([`far_reciprocal`]).
+    inv_far: Vec4,
+    /// True if the far distances are padded after the product (`t_min < 0`).
+    pad_products: bool,
     /// Lanes whose `1 / d` is negative: the entry plane is the box maximum there.
     negative: BVec4A,
     /// `t_min` widened by [`PRUNE_MARGIN`].
@@ -315,16 +319,21 @@ impl SlabRay {
     #[inline(always)]
     fn new(ray: &Ray) -> Self {
         let inv = inv_dir(ray.dir);
+        let t_min = widen_min(ray.t_min);
+        let far = |x: f32| far_reciprocal(x, t_min);
+        let ((fx, pad_products), (fy, _), (fz, _)) = (far(inv.x), far(inv.y), far(inv.z));
         Self {
             origin: ray.origin.extend(0.0),
             inv: inv.extend(1.0),
+            inv_far: Vec4::new(fx, fy, fz, 1.0),
+            pad_products,
             negative: BVec4A::new(
                 inv.x.is_sign_negative(),
                 inv.y.is_sign_negative(),
                 inv.z.is_sign_negative(),
                 false,
             ),
-            t_min: widen_min(ray.t_min),
+            t_min,
         }
     }
 
@@ -339,13 +348,15 @@ impl SlabRay {
         let entry = Vec4::select(self.negative, hi, lo);
         let exit = Vec4::select(self.negative, lo, hi);
         let near = (entry - self.origin) * self.inv;
-        let far = (exit - self.origin) * self.inv;
-        // pad_far lane-wise: NaN fails the comparison and stays NaN, as in the scalar form.
-        let far = Vec4::select(
-            far.cmpgt(Vec4::ZERO),
-            far * SLAB_FAR_SCALE,
-            far * SLAB_FAR_SCALE_NEG,
-        );
+        let mut far = (exit - self.origin) * self.inv_far;
+        if self.pad_products {
+            // pad_far lane-wise: NaN fails the comparison and stays NaN, as in the scalar form.
+            far = Vec4::select(
+                far.cmpgt(Vec4::ZERO),
+                far * SLAB_FAR_SCALE,
+                far * SLAB_FAR_SCALE_NEG,
+            );
+        }
         let mut t0 = self.t_min;
         let mut t1 = t_far;
         for (n, f) in [(near.x, far.x), (near.y, far.y), (near.z, far.z)] {
@@ -367,7 +378,7 @@ impl SlabRay {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bvh::aabb::special_values;
+    use crate::bvh::aabb::{grazing_cases, special_values};
     use crate::bvh::ray_aabb;
     use glam::Vec3;
 
@@ -407,5 +418,23 @@ mod tests {
             compared += 1;
         }
         assert!(compared > 10_000, "{compared}");
+        // Boxes the ray leaves within a few ulps of entering them: each rounding decides.
+        let mut case = grazing_cases(0x7f4a_7c15_9e37_79b9u64);
+        let mut hits = 0;
+        for _ in 0..20_000 {
+            let (origin, dir, t_min, lo, hi) = case();
+            let ray = Ray::segment(origin, dir, t_min, f32::INFINITY);
+            let node = BvhNode::leaf(lo, hi, 0, 1);
+            let t_min = widen_min(ray.t_min);
+            let expected = ray_aabb(origin, inv_dir(dir), t_min, f32::INFINITY, lo, hi);
+            let got = SlabRay::new(&ray).test(&node, far_bound(f32::INFINITY));
+            assert_eq!(
+                got.map(f32::to_bits),
+                expected.map(f32::to_bits),
+                "{ray:?} {lo} {hi}"
+            );
+            hits += got.is_some() as u32;
+        }
+        assert!((5_000..15_000).contains(&hits), "{hits}");
     }
 }

@@ -1,12 +1,12 @@
 //! Traversal of whitted's wide BVHs: the per-ray slab test over `W / 4` lane groups, the
 //! front-to-back walk with its fixed stack, and the triangle-block queries.
 
-use super::aabb::{inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
+use super::aabb::{far_reciprocal, inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::lanes::avx::{Avx, F8};
 use super::lanes::{Lanes, F4};
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
-use super::traverse::{closest_step, far_bound, widen_max, widen_min};
+use super::traverse::{closest_step, far_bound, widen_min};
 use super::wide_node::{WideNode, EMPTY_CHILD, EMPTY_SLOT};
 use crate::geometry::Deferred;
 use crate::{Hit, Ray, Triangle4, WatertightRay};
@@ -155,6 +155,11 @@ impl<const N: usize> Default for WideStack<N> {
 pub(crate) struct SlabRay<L> {
     origin: [L; 3],
     inv: [L; 3],
+    /// The far planes' reciprocal ([`far_reciprocal`]: `1 / d` grown by [`SLAB_FAR_SCALE`]
+    /// when `t_min >= 0`).
+    inv_far: [L; 3],
+    /// True if the far distances are padded after the product (`t_min < 0`, the rare case).
+    pad_products: bool,
     /// Per axis: the node row ([`WideNode::rows`]) of the entry plane (the box minimum, or the
     /// maximum when `1 / d` is negative) and of the exit plane.
     entry: [usize; 3],
@@ -180,28 +185,35 @@ impl<L: Lanes> SlabRay<L> {
         let inv = inv_dir(ray.dir);
         let o = ray.origin;
         let (entry, exit) = planes(inv);
+        let t_min = widen_min(ray.t_min);
+        let far = |x: f32| far_reciprocal(x, t_min);
+        let ((fx, pad_products), (fy, _), (fz, _)) = (far(inv.x), far(inv.y), far(inv.z));
         Self {
             origin: [splat(o.x), splat(o.y), splat(o.z)],
             inv: [splat(inv.x), splat(inv.y), splat(inv.z)],
+            inv_far: [splat(fx), splat(fy), splat(fz)],
+            pad_products,
             entry,
             exit,
-            t_min: splat(widen_min(ray.t_min)),
+            t_min: splat(t_min),
         }
     }
 
-    /// The children's boxes against the segment `(t_min, t_max)` whose widened far end
-    /// is `t_wide` (`widen_max(t_max)`): lane `i` decides exactly as
-    /// `ray_aabb(origin, inv, t_min, t_wide, box_i)` and returns its entry distance (test
-    /// `slab_ray4_matches_ray_aabb_bit_for_bit`). Returns the bitmask of boxes hit and the
-    /// entry distances.
+    /// The children's boxes against the segment `(t_min, t_max)` whose padded far end is
+    /// `t_far` ([`far_bound`]`(t_max)`): lane `i` decides exactly as
+    /// `ray_aabb(origin, inv, t_min, widen_max(t_max), box_i)` and returns its entry distance
+    /// (test `slab_ray4_matches_ray_aabb_bit_for_bit`). Returns the bitmask of boxes hit and
+    /// the entry distances.
     ///
-    /// `ray_aabb` pads every far distance and `t_max` (Ize's `1 + 2γ(3)`) and takes their
-    /// minimum; here the minimum is taken first and padded once. The padding is monotone
-    /// (`x <= y` implies `pad(x) <= pad(y)` after rounding), so `pad(min) == min(pad)` and the
-    /// decisions are the same; a NaN slab distance constrains nothing in both (it fails every
-    /// comparison), and the running bounds are never NaN (`t_min`, `t_wide` are not). The pad
-    /// itself is `max(t·(1+2γ), t·(1−2γ))`: the first for `t > 0`, the second otherwise (equal
-    /// for zeros and infinities), which is `pad_far` without a select.
+    /// For `t_min >= 0` the far distances are computed with the padded reciprocal, as in
+    /// `ray_aabb`, so the box test has no padding step of its own. Otherwise `ray_aabb` pads
+    /// every far distance and takes the minimum with the padded `t_max`; here the minimum is
+    /// taken first and padded once. The padding is monotone (`x <= y` implies
+    /// `pad(x) <= pad(y)` after rounding), so `pad(min) == min(pad)` and the decisions are the
+    /// same; a NaN slab distance constrains nothing in both (it fails every comparison), and
+    /// the running bounds are never NaN (`t_min`, `t_far` are not). That pad is
+    /// `max(t·(1+2γ), t·(1−2γ))`: the first for `t > 0`, the second otherwise (equal for zeros
+    /// and infinities), which is `pad_far` without a select.
     ///
     /// The entry and exit planes are node rows chosen once per ray ([`WideNode::rows`]), so
     /// no branch or select depends on the ray's direction.
@@ -210,19 +222,25 @@ impl<L: Lanes> SlabRay<L> {
     /// multiple of 4, at most 32, checked at compile time, and of `L::LANES`, which
     /// [`SlabRay8`] checks).
     #[inline(always)]
-    fn test_groups<const W: usize>(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
+    fn test_groups<const W: usize>(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
         const { assert!(W % 4 == 0 && W > 0 && W <= 32) };
         let rows = node.rows();
         let mut mask = 0u32;
         let mut t_entry = [0.0f32; W];
+        let t_start = if self.pad_products {
+            f32::INFINITY
+        } else {
+            t_far
+        };
         for group in 0..W / L::LANES {
             let start = L::LANES * group;
             let mut t0 = self.t_min;
-            let mut t1 = self.t_min.splat_as(t_wide);
+            let mut t1 = self.t_min.splat_as(t_start);
             for axis in 0..3 {
-                let (Some(o), Some(inv), Some(&entry), Some(&exit)) = (
+                let (Some(o), Some(inv), Some(inv_far), Some(&entry), Some(&exit)) = (
                     self.origin.get(axis),
                     self.inv.get(axis),
+                    self.inv_far.get(axis),
                     self.entry.get(axis),
                     self.exit.get(axis),
                 ) else {
@@ -235,13 +253,16 @@ impl<L: Lanes> SlabRay<L> {
                     continue;
                 };
                 let near = entry.minus(*o).times(*inv);
-                let far = exit.minus(*o).times(*inv);
+                let far = exit.minus(*o).times(*inv_far);
                 t0 = near.max_or_b(t0);
                 t1 = far.min_or_b(t1);
             }
-            let t1 = t1
-                .times(t1.splat_as(SLAB_FAR_SCALE))
-                .max_or_b(t1.times(t1.splat_as(SLAB_FAR_SCALE_NEG)));
+            if self.pad_products {
+                t1 = t1
+                    .times(t1.splat_as(SLAB_FAR_SCALE))
+                    .max_or_b(t1.times(t1.splat_as(SLAB_FAR_SCALE_NEG)))
+                    .min_or_b(t1.splat_as(t_far));
+            }
             mask |= t0.le_bits(t1) << start;
             t0.store_to(&mut t_entry, start);
         }
@@ -253,15 +274,15 @@ impl<L: Lanes> SlabRay<L> {
 /// scalar) or, on x86 CPUs with AVX, [`SlabRay8`] (eight-lane groups). Both decide every lane
 /// exactly as [`ray_aabb`](crate::bvh::ray_aabb) does and return the same entry bits.
 pub(crate) trait SlabTest<const W: usize>: Copy {
-    /// The bitmask of the children's boxes the segment `(t_min, t_max)` (widened far end
-    /// `t_wide`) overlaps, and their entry distances.
-    fn test(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]);
+    /// The bitmask of the children's boxes the segment `(t_min, t_max)` (padded far end
+    /// `t_far`, [`far_bound`]`(t_max)`) overlaps, and their entry distances.
+    fn test(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]);
 }
 
 impl<const W: usize> SlabTest<W> for SlabRay4 {
     #[inline(always)]
-    fn test(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
-        self.test_groups(node, t_wide)
+    fn test(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
+        self.test_groups(node, t_far)
     }
 }
 
@@ -293,11 +314,11 @@ impl<const W: usize> SlabTest<W> for SlabRay8 {
     /// [`SlabRay::test_groups`] on groups of eight lanes (of four for a width that is not a
     /// multiple of 8).
     #[inline(always)]
-    fn test(&self, node: &WideNode<W>, t_wide: f32) -> (u32, [f32; W]) {
+    fn test(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
         if W % 8 != 0 {
-            return self.quad.test_groups(node, t_wide);
+            return self.quad.test_groups(node, t_far);
         }
-        self.wide.test_groups(node, t_wide)
+        self.wide.test_groups(node, t_far)
     }
 }
 
@@ -484,9 +505,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         }
         let stack = &mut stack.entries;
         let mut t_max = ray.t_max;
-        // The padded far bound of the stack pops, and the widened one of the box tests.
+        // The padded far bound of the stack pops and the box tests.
         let mut t_far = far_bound(t_max);
-        let mut t_wide = widen_max(t_max);
         let mut len = 0usize;
         let mut budget = self.nodes.len();
         // The root node itself has no box: its children are tested on the first visit.
@@ -499,7 +519,6 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 }
                 if t_max.to_bits() != before.to_bits() {
                     t_far = far_bound(t_max);
-                    t_wide = widen_max(t_max);
                 }
             } else {
                 let node = self
@@ -512,7 +531,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 budget -= 1;
                 // Empty children have inverted infinite boxes, which no ray enters (validate
                 // checks it; an empty child that is entered anyway is ChildOutOfRange below).
-                let (hits, t_entry) = slab.test(node, t_wide);
+                let (hits, t_entry) = slab.test(node, t_far);
                 if hits != 0 {
                     let at = |i: usize| Pending {
                         child: node.child.get(i).copied().unwrap_or(EMPTY_CHILD),
@@ -728,14 +747,18 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
-        // The watertight set-up, once per ray, and only for rays that reach a leaf.
-        let mut pre: Option<WatertightRay> = None;
+        // The watertight set-up, once per ray, before the walk: nothing in the first box tests
+        // waits for it, so out-of-order execution overlaps its long chain (a division) with
+        // them. Made lazily at the first leaf instead, it sat on the path to that leaf: 3-8 %
+        // fewer closest-hit rays per second on the three benchmark meshes, although it costs
+        // about 40 instructions on rays that reach no leaf (docs/performance.md, phase 6).
+        let pre = WatertightRay::new(ray);
         // The nearest candidate so far, its normal and point not yet computed (one per query).
         let mut best: Option<(&Triangle4, Deferred)> = None;
         let mut probe = *ray;
         self.walk::<true, N, _>(stack, ray, |first, count, t_max| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
-            let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
+            let pre = &pre;
             for block in leaf {
                 probe.t_max = *t_max;
                 if let Some(d) = block.closest_deferred(pre, &probe) {
@@ -825,11 +848,11 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<bool, BvhError> {
-        let mut pre: Option<WatertightRay> = None;
+        // Before the walk, as in `closest_triangle_with`.
+        let pre = WatertightRay::new(ray);
         self.walk::<false, N, _>(stack, ray, |first, count, _| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
-            let pre = pre.get_or_insert_with(|| WatertightRay::new(ray));
-            Ok(leaf.iter().any(|b| b.any(pre, ray)))
+            Ok(leaf.iter().any(|b| b.any(&pre, ray)))
         })
     }
 }
@@ -837,7 +860,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bvh::aabb::special_values;
+    use crate::bvh::aabb::{grazing_cases, special_values};
+    use crate::bvh::traverse::widen_max;
     use crate::bvh::{ray_aabb, Bvh4Node, Bvh8Node};
     use glam::Vec3;
 
@@ -955,17 +979,17 @@ mod tests {
                 node8.set_child(i, b.0.to_array(), b.1.to_array(), 0, 1);
             }
             let slab = SlabRay4::new(&ray);
-            let (mask4, t4) = slab.test(&node, widen_max(t_max));
-            let (mask, t0) = slab.test(&node8, widen_max(t_max));
+            let (mask4, t4) = slab.test(&node, far_bound(t_max));
+            let (mask, t0) = slab.test(&node8, far_bound(t_max));
             // The 4-wide node holds the first four boxes: the same lanes, the same bits.
             assert_eq!(mask4, mask & 0xf);
             // The AVX test of the 8-wide node: the same lanes, the same bits.
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             if let Some(avx) = Avx::detect() {
-                let (mask8, t8) = SlabRay8::new(avx, &ray).test(&node8, widen_max(t_max));
+                let (mask8, t8) = SlabRay8::new(avx, &ray).test(&node8, far_bound(t_max));
                 assert_eq!(mask8, mask);
                 assert_eq!(t8.map(f32::to_bits), t0.map(f32::to_bits));
-                let (mask8_4, t8_4) = SlabRay8::new(avx, &ray).test(&node, widen_max(t_max));
+                let (mask8_4, t8_4) = SlabRay8::new(avx, &ray).test(&node, far_bound(t_max));
                 assert_eq!(
                     (mask8_4, t8_4.map(f32::to_bits)),
                     (mask4, t4.map(f32::to_bits))
@@ -992,6 +1016,50 @@ mod tests {
             }
         }
         assert!(compared > 80_000 && hits > 2_000, "{compared} {hits}");
+    }
+
+    /// The same on boxes the ray leaves within a few ulps of entering them, where the
+    /// rounding of each far distance decides (4-lane and, with AVX, 8-lane tests).
+    #[test]
+    fn slab_ray4_matches_ray_aabb_on_grazing_boxes() {
+        let mut case = grazing_cases(0x51ed_2701_b3a4_c9e5u64);
+        let (mut hits, mut misses) = (0, 0);
+        for _ in 0..20_000 {
+            let mut node = Bvh8Node::EMPTY;
+            // One ray per node, the grazing box made for it in lane 0, seven others.
+            let (origin, dir, t_min, lo, hi) = case();
+            let ray = Ray::segment(origin, dir, t_min, f32::INFINITY);
+            node.set_child(0, lo.to_array(), hi.to_array(), 0, 1);
+            for i in 1..8 {
+                let (_, _, _, lo, hi) = case();
+                node.set_child(i, lo.to_array(), hi.to_array(), 0, 1);
+            }
+            let (mask, t0) = SlabRay4::new(&ray).test(&node, far_bound(ray.t_max));
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            if let Some(avx) = Avx::detect() {
+                let (mask8, t8) = SlabRay8::new(avx, &ray).test(&node, far_bound(ray.t_max));
+                assert_eq!((mask8, t8.map(f32::to_bits)), (mask, t0.map(f32::to_bits)));
+            }
+            let lo = Vec3::from_array([0, 1, 2].map(|a| node.min[a][0]));
+            let hi = Vec3::from_array([0, 1, 2].map(|a| node.max[a][0]));
+            let expected = ray_aabb(
+                origin,
+                inv_dir(dir),
+                widen_min(t_min),
+                widen_max(ray.t_max),
+                lo,
+                hi,
+            );
+            let got = (mask & 1 == 1).then(|| t0[0]);
+            assert_eq!(
+                got.map(f32::to_bits),
+                expected.map(f32::to_bits),
+                "{ray:?} {lo} {hi}"
+            );
+            hits += expected.is_some() as u32;
+            misses += expected.is_none() as u32;
+        }
+        assert!(hits > 5_000 && misses > 5_000, "{hits} {misses}");
     }
 
     /// A leaf visit: first slot, slot count, and the bits of `t_max` at the visit.
