@@ -559,7 +559,17 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                         (child, count) = (p.child, p.count);
                         continue;
                     }
-                    // Two or more children hit: keep the nearest in hand and insert the others
+                    if rest & (rest - 1) == 0 {
+                        // Exactly two children hit (the commonest case after one): descend
+                        // into the nearer, push the other (ties: the lower index first).
+                        let (a, b) = (at(first), at(rest.trailing_zeros() as usize));
+                        let (near, far) = if b.t_entry < a.t_entry { (b, a) } else { (a, b) };
+                        *stack.get_mut(len).ok_or(BvhError::StackOverflow)? = far;
+                        len += 1;
+                        (child, count) = (near.child, near.count);
+                        continue;
+                    }
+                    // Three or more children hit: keep the nearest in hand and insert the others
                     // into the top of the stack, farthest deepest, so that they pop nearest
                     // first (ties: lower child index first). Children arrive in index order,
                     // so a newcomer goes below every pending sibling with `t_entry <=` its
