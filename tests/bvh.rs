@@ -192,9 +192,15 @@ fn random_ray(rng: &mut Rng, extent: f32) -> Ray {
         _ => {}
     }
     let mut ray = Ray::new(origin, dir);
-    if rng.random_range(0..4) == 0 {
-        ray.t_min = rng.random_range(0.0..0.5);
-        ray.t_max = rng.random_range(0.5..1.5);
+    match rng.random_range(0..8) {
+        0 | 1 => {
+            ray.t_min = rng.random_range(0.0..0.5);
+            ray.t_max = rng.random_range(0.5..1.5);
+        }
+        // A segment reaching behind the origin (the box tests' padded-after-the-product
+        // build).
+        2 => ray.t_min = -rng.random_range(0.0..2.0),
+        _ => {}
     }
     ray
 }
@@ -1051,6 +1057,70 @@ fn bvh4_equals_brute_force() {
         }
     }
     assert!(hits > 900, "{hits}");
+}
+
+/// A flat leaf box (one triangle in the plane z = -3) behind the ray's origin, on a segment
+/// that starts at negative `t`: its far distance must be padded toward zero, not away from it
+/// (the box tests' build for `t_min < 0`). Binary, 4- and 8-wide BVHs, generic and block
+/// queries, against brute force.
+#[test]
+fn flat_leaf_box_behind_the_origin_is_hit() {
+    let tri = [
+        Vec3::new(-1.0, -1.0, -3.0),
+        Vec3::new(1.0, -1.0, -3.0),
+        Vec3::new(0.0, 1.0, -3.0),
+    ];
+    let scene = Scene {
+        tris: vec![tri, tri.map(|v| v + Vec3::new(9.0, 9.0, 9.0))],
+        spheres: vec![],
+        crate_intersectors: false,
+    };
+    let binary = build(&scene, BuildQuality::Fast);
+    let owned4 = build_bvh4_for(&scene.tris);
+    let owned8 = whitted::bvh::build_bvh8(&scene.tris, &[], BuildQuality::Medium);
+    let (blocks4, blocks8) = (
+        owned4.triangle_blocks(&scene.tris),
+        owned8.triangle_blocks(&scene.tris),
+    );
+    let (mut stack4, mut stack8) = (Bvh4Stack::new(), Bvh8Stack::new());
+    let rng = &mut rng(31);
+    let mut hits = 0;
+    for _ in 0..2000 {
+        let o = in_cube(rng, -20.0, 20.0);
+        // Inside the triangle by a margin.
+        let target = Vec3::new(
+            rng.random_range(-0.3..0.3),
+            rng.random_range(-0.5..0.0),
+            -3.0,
+        );
+        // The triangle is at t = -1 along dir = o - target.
+        let ray = Ray::segment(o, o - target, -2.0, f32::INFINITY);
+        let want = scene.brute_closest(&ray);
+        assert!(want.is_some_and(|(_, h)| h.t <= -1.0 + 1e-5), "{ray:?}");
+        assert_closest_agrees(&scene, binary.as_bvh(), &ray);
+        assert_closest4_agrees(&scene, to_bvh4(&binary).as_bvh4(), &ray);
+        assert_closest4_agrees(
+            &scene,
+            OwnedBvh8::from_bvh(&binary.as_bvh()).unwrap().as_bvh8(),
+            &ray,
+        );
+        assert!(assert_blocks_agree(
+            &scene.tris,
+            owned4.as_bvh4(),
+            &blocks4,
+            &mut stack4,
+            &ray
+        ));
+        assert!(assert_blocks_agree(
+            &scene.tris,
+            owned8.as_bvh8(),
+            &blocks8,
+            &mut stack8,
+            &ray
+        ));
+        hits += 1;
+    }
+    assert_eq!(hits, 2000);
 }
 
 #[test]
