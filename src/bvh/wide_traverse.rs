@@ -563,7 +563,11 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                         // Exactly two children hit (the commonest case after one): descend
                         // into the nearer, push the other (ties: the lower index first).
                         let (a, b) = (at(first), at(rest.trailing_zeros() as usize));
-                        let (near, far) = if b.t_entry < a.t_entry { (b, a) } else { (a, b) };
+                        let (near, far) = if b.t_entry < a.t_entry {
+                            (b, a)
+                        } else {
+                            (a, b)
+                        };
                         *stack.get_mut(len).ok_or(BvhError::StackOverflow)? = far;
                         len += 1;
                         (child, count) = (near.child, near.count);
