@@ -967,6 +967,46 @@ mod tests {
         );
     }
 
+    /// Hit children are visited nearest first, ties in child order, whatever their number:
+    /// one root with eight leaf children at entry distances 3, 1, 2, 1, 5, 2, 4, 1 (both the
+    /// AVX build, where the CPU has AVX, and the four-lane walk), and every subset of them.
+    #[test]
+    fn children_are_visited_nearest_first_ties_in_index_order() {
+        let entry = [3.0f32, 1.0, 2.0, 1.0, 5.0, 2.0, 4.0, 1.0];
+        for subset in 1u32..256 {
+            let mut root = Bvh8Node::EMPTY;
+            for (i, &t) in entry.iter().enumerate() {
+                if subset >> i & 1 == 1 {
+                    let (lo, hi) = ([t, -1.0, -1.0], [t + 0.5, 1.0, 1.0]);
+                    root.set_child(i, lo, hi, 4 * i as u32, 4);
+                }
+            }
+            let slots = [EMPTY_SLOT; 32];
+            let nodes = [root];
+            let bvh = Bvh8::new(&nodes, &slots);
+            let ray = Ray::new(Vec3::ZERO, Vec3::X);
+            let mut want: Vec<usize> = (0..8).filter(|i| subset >> i & 1 == 1).collect();
+            want.sort_by(|&a, &b| entry[a].total_cmp(&entry[b]).then(a.cmp(&b)));
+            let mut seen = Vec::new();
+            let done = bvh.visit_leaves(&ray, |first, _, _| {
+                seen.push(first as usize / 4);
+                false
+            });
+            assert_eq!((done, &seen), (Ok(false), &want), "subset {subset:#b}");
+            let mut seen = Vec::new();
+            let mut stack = Bvh8Stack::new();
+            let done = bvh.walk_portable::<true, { BVH8_STACK_SIZE }, _>(
+                &mut stack,
+                &ray,
+                |first, _, _| {
+                    seen.push(first as usize / 4);
+                    Ok(false)
+                },
+            );
+            assert_eq!((done, &seen), (Ok(false), &want), "subset {subset:#b}");
+        }
+    }
+
     /// Each lane of the 4- and 8-wide box tests decides as `ray_aabb` does and returns its
     /// entry distance bits, on every combination of special values (±0, ±inf, NaN, huge,
     /// tiny).
