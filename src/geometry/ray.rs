@@ -79,15 +79,23 @@ impl Ray {
     /// ```
     #[inline]
     pub fn is_valid(&self) -> bool {
-        // In two 4-lane operations, without branches (every query starts here): `0 x` is
-        // `±0` for a finite `x` and NaN otherwise, and `t + ±0` is NaN exactly when `t` is
-        // (`±inf + ±0` is `±inf`), so a lane of `s` is NaN iff its origin or direction
-        // component is not finite or its `t` is NaN; a finite direction is non-zero iff its
-        // largest `|x|` is positive.
+        self.validity().0
+    }
+
+    /// `(self.is_valid(), the direction's largest |component|)`, which the watertight set-up
+    /// needs both of. In two 4-lane operations, without branches (every query starts here):
+    /// `0 x` is `±0` for a finite `x` and NaN otherwise, and `t + ±0` is NaN exactly when `t`
+    /// is (`±inf + ±0` is `±inf`), so a lane of `s` is NaN iff its origin or direction
+    /// component is not finite or its `t` is NaN; a finite direction is non-zero iff its
+    /// largest `|x|` is positive.
+    #[inline(always)]
+    pub(crate) fn validity(&self) -> (bool, f32) {
         let (o, d) = (self.origin, self.dir);
+        // The fourth lane, 0, changes no maximum of absolute values.
+        let m = Vec4::new(d.x, d.y, d.z, 0.0).abs().max_element();
         let zeros = Vec4::new(o.x, o.y, o.z, d.x) * Vec4::ZERO;
         let s = zeros + Vec4::new(d.y, d.z, self.t_min, self.t_max) * Vec4::new(0.0, 0.0, 1.0, 1.0);
-        !s.is_nan_mask().any() & (d.abs().max_element() > 0.0)
+        (!s.is_nan_mask().any() & (m > 0.0), m)
     }
 }
 

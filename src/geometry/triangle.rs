@@ -248,16 +248,10 @@ impl WatertightRay {
     // more than the call (callgrind, bunny closest-hit).
     #[inline(never)]
     pub fn new(ray: &Ray) -> Self {
-        let (o, dir) = (ray.origin, ray.dir);
+        let dir = ray.dir;
         let dv = Vec4::new(dir.x, dir.y, dir.z, 0.0);
-        // `max_abs(dir)` (the fourth lane, 0, changes no maximum of absolute values).
-        let m = dv.abs().max_element();
-        // Exactly `ray.is_valid()`: `0 x` is `±0` for a finite `x` and NaN otherwise, so a
-        // lane of `s` is NaN iff its component of `o` or `dir` is not finite or its `t` is
-        // NaN; a finite `dir` is non-zero iff `m > 0`.
-        let a = Vec4::new(o.x, o.y, o.z, dir.x) * Vec4::ZERO;
-        let s = a + Vec4::new(dir.y, dir.z, ray.t_min, ray.t_max) * Vec4::new(0.0, 0.0, 1.0, 1.0);
-        let valid = !s.is_nan_mask().any() & (m > 0.0);
+        // `m` is `max_abs(dir)`.
+        let (valid, m) = ray.validity();
         let (d0, m0) = if valid { (dv, m) } else { (Vec4::Z, 1.0) };
         let sd = pow2_inv_scale(m0);
         let d = (d0 * sd).to_array();
