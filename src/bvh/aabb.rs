@@ -57,7 +57,7 @@ pub fn inv_dir(dir: Vec3) -> Vec3 {
 /// distance is exactly a negative `F` (IEEE subtraction and multiplication keep the exact
 /// sign), so with `t_min >= 0` such a box is behind the segment and culled rightly.
 #[inline(always)]
-pub(super) fn far_reciprocal(inv: f32, t_min: f32) -> (f32, bool) {
+pub(super) fn far_reciprocal(inv: Vec3, t_min: f32) -> (Vec3, bool) {
     if t_min >= 0.0 {
         (inv * SLAB_FAR_SCALE, false)
     } else {
@@ -109,13 +109,13 @@ pub fn ray_aabb(
 ) -> Option<f32> {
     let mut t0 = t_min;
     let mut t1 = pad_far(t_max);
+    let (inv_far, pad_products) = far_reciprocal(inv_dir, t_min);
     let axes = [
-        (origin.x, inv_dir.x, min.x, max.x),
-        (origin.y, inv_dir.y, min.y, max.y),
-        (origin.z, inv_dir.z, min.z, max.z),
+        (origin.x, inv_dir.x, inv_far.x, min.x, max.x),
+        (origin.y, inv_dir.y, inv_far.y, min.y, max.y),
+        (origin.z, inv_dir.z, inv_far.z, min.z, max.z),
     ];
-    for (o, inv, lo, hi) in axes {
-        let (inv_far, pad_product) = far_reciprocal(inv, t_min);
+    for (o, inv, inv_far, lo, hi) in axes {
         // Pick the entry plane by the sign of 1/d (pbrt's dirIsNeg), not by comparing the two
         // distances: with a parallel ray on a face one distance is NaN and cannot be ordered.
         let (entry, exit) = if inv.is_sign_negative() {
@@ -125,7 +125,7 @@ pub fn ray_aabb(
         };
         let near = (entry - o) * inv;
         let far = (exit - o) * inv_far;
-        let far = if pad_product { pad_far(far) } else { far };
+        let far = if pad_products { pad_far(far) } else { far };
         // A NaN distance fails both comparisons and leaves the interval unchanged.
         if near > t0 {
             t0 = near;
@@ -268,9 +268,10 @@ mod tests {
         assert_eq!(ray_aabb(o, inv, -10.0, 10.0, ahead.0, ahead.1), Some(-1.0));
         assert_eq!(ray_aabb(o, inv, 0.0, 10.0, behind.0, behind.1), Some(1.0));
         // The padded reciprocal itself: one rounding of 1/d times SLAB_FAR_SCALE.
-        assert_eq!(far_reciprocal(0.5, 0.0), (0.5 * SLAB_FAR_SCALE, false));
-        assert_eq!(far_reciprocal(-0.5, -0.0), (-0.5 * SLAB_FAR_SCALE, false));
-        assert_eq!(far_reciprocal(0.5, -1e-30), (0.5, true));
+        let inv = Vec3::new(0.5, -0.5, f32::NEG_INFINITY);
+        assert_eq!(far_reciprocal(inv, 0.0), (inv * SLAB_FAR_SCALE, false));
+        assert_eq!(far_reciprocal(inv, -0.0), (inv * SLAB_FAR_SCALE, false));
+        assert_eq!(far_reciprocal(inv, -1e-30), (inv, true));
     }
 
     /// Conservative: wherever the exact ray (in f64) overlaps a box over `[t_min, t_max]`,

@@ -320,12 +320,11 @@ impl SlabRay {
     fn new(ray: &Ray) -> Self {
         let inv = inv_dir(ray.dir);
         let t_min = widen_min(ray.t_min);
-        let far = |x: f32| far_reciprocal(x, t_min);
-        let ((fx, pad_products), (fy, _), (fz, _)) = (far(inv.x), far(inv.y), far(inv.z));
+        let (inv_far, pad_products) = far_reciprocal(inv, t_min);
         Self {
             origin: ray.origin.extend(0.0),
             inv: inv.extend(1.0),
-            inv_far: Vec4::new(fx, fy, fz, 1.0),
+            inv_far: inv_far.extend(1.0),
             pad_products,
             negative: BVec4A::new(
                 inv.x.is_sign_negative(),

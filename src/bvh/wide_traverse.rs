@@ -186,12 +186,11 @@ impl<L: Lanes> SlabRay<L> {
         let o = ray.origin;
         let (entry, exit) = planes(inv);
         let t_min = widen_min(ray.t_min);
-        let far = |x: f32| far_reciprocal(x, t_min);
-        let ((fx, pad_products), (fy, _), (fz, _)) = (far(inv.x), far(inv.y), far(inv.z));
+        let (inv_far, pad_products) = far_reciprocal(inv, t_min);
         Self {
             origin: [splat(o.x), splat(o.y), splat(o.z)],
             inv: [splat(inv.x), splat(inv.y), splat(inv.z)],
-            inv_far: [splat(fx), splat(fy), splat(fz)],
+            inv_far: [splat(inv_far.x), splat(inv_far.y), splat(inv_far.z)],
             pad_products,
             entry,
             exit,
