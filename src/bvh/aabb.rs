@@ -160,12 +160,18 @@ pub(super) fn special_values(seed: u64) -> impl FnMut() -> f32 {
         f32::INFINITY,
         f32::NAN,
     ];
-    let mut state = seed;
+    let mut next = xorshift(seed);
+    move || VALUES[(next() % VALUES.len() as u64) as usize]
+}
+
+/// For the box-test draws: a xorshift64 stream from `seed` (non-zero).
+#[cfg(test)]
+fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
     move || {
         state ^= state << 13;
         state ^= state >> 7;
         state ^= state << 17;
-        VALUES[(state % VALUES.len() as u64) as usize]
+        state
     }
 }
 
@@ -175,13 +181,7 @@ pub(super) fn special_values(seed: u64) -> impl FnMut() -> f32 {
 /// so that the rounding of each slab distance and of the padding decides hit or miss.
 #[cfg(test)]
 pub(super) fn grazing_cases(seed: u64) -> impl FnMut() -> (Vec3, Vec3, f32, Vec3, Vec3) {
-    let mut state = seed;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    };
+    let mut next = xorshift(seed);
     move || {
         let mut unit = || (next() >> 40) as f32 / (1u64 << 24) as f32;
         let o = Vec3::new(unit(), unit(), unit()) * 8.0 - 4.0;

@@ -1093,8 +1093,6 @@ mod tests {
                 let (mask8, t8) = SlabRay8::new(avx, &ray).test(&node, far_bound(ray.t_max));
                 assert_eq!((mask8, t8.map(f32::to_bits)), (mask, t0.map(f32::to_bits)));
             }
-            let lo = Vec3::from_array([0, 1, 2].map(|a| node.min[a][0]));
-            let hi = Vec3::from_array([0, 1, 2].map(|a| node.max[a][0]));
             let expected = ray_aabb(
                 origin,
                 inv_dir(dir),
