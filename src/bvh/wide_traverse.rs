@@ -424,15 +424,39 @@ impl<'a, const W: usize> WideBvh<'a, W> {
 
     /// The walk behind [`Bvh4::visit_leaves_with`], whose `on_leaf` may fail: its error ends
     /// the walk and is returned (a leaf whose range is malformed, say). `ORDERED == false`
-    /// (occlusion queries, which stop at any blocker) skips sorting the children by entry
-    /// distance and visits them in child order.
+    /// (occlusion queries, which stop at any blocker and never shrink `t_max`) skips sorting
+    /// the children by entry distance and visits them in child order; it does not drop pending
+    /// children when `on_leaf` shrinks `t_max` either (the boxes of their children are still
+    /// tested against the shrunk segment).
     ///
     /// On x86 CPUs with AVX (detected at run time, once), a walk over nodes whose width is a
     /// multiple of 8 runs a build of the walk, `on_leaf` included, compiled for AVX, with the
-    /// 8-lane slab test ([`SlabRay8`]); elsewhere it is [`WideBvh::walk_portable`]. Both
-    /// make the same IEEE operations per lane, so the same decisions to the bit.
+    /// 8-lane slab test ([`SlabRay8`]); elsewhere it runs the four-lane slab test
+    /// ([`SlabRay4`]: SSE2, NEON or scalar). Both make the same IEEE operations per lane, so
+    /// the same decisions to the bit.
     #[inline(always)]
     pub(crate) fn walk<
+        const ORDERED: bool,
+        const N: usize,
+        F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
+    >(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        on_leaf: F,
+    ) -> Result<bool, BvhError> {
+        if !ray.is_valid() {
+            return Ok(false);
+        }
+        self.walk_valid::<ORDERED, N, F>(stack, ray, on_leaf)
+    }
+
+    /// [`WideBvh::walk`] for a ray the caller has found valid ([`Ray::is_valid`]): the block
+    /// queries know it from their [`WatertightRay`] and do not test it twice. An invalid ray
+    /// here is not memory-unsafe (every index is still checked, the walk still bounded), but
+    /// which leaves it visits is unspecified.
+    #[inline(always)]
+    fn walk_valid<
         const ORDERED: bool,
         const N: usize,
         F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
@@ -449,12 +473,12 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 return unsafe { self.walk_avx::<ORDERED, N, F>(avx, stack, ray, on_leaf) };
             }
         }
-        self.walk_portable::<ORDERED, N, F>(stack, ray, on_leaf)
+        self.walk_slab::<ORDERED, N, _, F>(stack, ray, SlabRay4::new(ray), on_leaf)
     }
 
     /// [`WideBvh::walk`] with the four-lane slab test on every CPU ([`SlabRay4`]: SSE2, NEON
-    /// or scalar).
-    #[inline(always)]
+    /// or scalar), for the tests that compare it with the dispatched walk.
+    #[cfg(test)]
     pub(crate) fn walk_portable<
         const ORDERED: bool,
         const N: usize,
@@ -465,6 +489,9 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         on_leaf: F,
     ) -> Result<bool, BvhError> {
+        if !ray.is_valid() {
+            return Ok(false);
+        }
         self.walk_slab::<ORDERED, N, _, F>(stack, ray, SlabRay4::new(ray), on_leaf)
     }
 
@@ -485,7 +512,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         self.walk_slab::<ORDERED, N, _, F>(stack, ray, SlabRay8::new(avx, ray), on_leaf)
     }
 
-    /// [`WideBvh::walk`] with the slab test `slab` (made from `ray`).
+    /// [`WideBvh::walk`] with the slab test `slab` (made from `ray`, which the caller has
+    /// checked is valid).
     #[inline(always)]
     fn walk_slab<
         const ORDERED: bool,
@@ -499,7 +527,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         slab: S,
         mut on_leaf: F,
     ) -> Result<bool, BvhError> {
-        if self.nodes.is_empty() || !ray.is_valid() {
+        if self.nodes.is_empty() {
             return Ok(false);
         }
         let stack = &mut stack.entries;
@@ -535,7 +563,14 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                     let at = |i: usize| Pending {
                         child: node.child.get(i).copied().unwrap_or(EMPTY_CHILD),
                         count: node.count.get(i).copied().unwrap_or(0),
-                        t_entry: t_entry.get(i).copied().unwrap_or(f32::INFINITY),
+                        // Unordered walks neither sort nor drop pending children, so they
+                        // never read the entry distance: leaving it out lets the compiler drop
+                        // the distances' store.
+                        t_entry: if ORDERED {
+                            t_entry.get(i).copied().unwrap_or(f32::INFINITY)
+                        } else {
+                            f32::NEG_INFINITY
+                        },
                     };
                     let first = hits.trailing_zeros() as usize;
                     let rest = hits & (hits - 1);
@@ -618,7 +653,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 let Some(p) = stack.get(len) else {
                     return Ok(false);
                 };
-                if p.t_entry <= t_far {
+                if !ORDERED || p.t_entry <= t_far {
                     (child, count) = (p.child, p.count);
                     break;
                 }
@@ -766,10 +801,13 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         // fewer closest-hit rays per second on the three benchmark meshes, although it costs
         // about 40 instructions on rays that reach no leaf (docs/performance.md, phase 6).
         let pre = WatertightRay::new(ray);
+        if !pre.valid {
+            return Ok(None);
+        }
         // The nearest candidate so far, its normal and point not yet computed (one per query).
         let mut best: Option<(&Triangle4, Deferred)> = None;
         let mut probe = *ray;
-        self.walk::<true, N, _>(stack, ray, |first, count, t_max| {
+        self.walk_valid::<true, N, _>(stack, ray, |first, count, t_max| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
             let pre = &pre;
             for block in leaf {
@@ -863,7 +901,10 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     ) -> Result<bool, BvhError> {
         // Before the walk, as in `closest_triangle_with`.
         let pre = WatertightRay::new(ray);
-        self.walk::<false, N, _>(stack, ray, |first, count, _| {
+        if !pre.valid {
+            return Ok(false);
+        }
+        self.walk_valid::<false, N, _>(stack, ray, |first, count, _| {
             let leaf = Self::leaf_blocks(first, count, blocks)?;
             Ok(leaf.iter().any(|b| b.any(&pre, ray)))
         })
