@@ -1005,6 +1005,18 @@ fn assert_blocks_agree<const W: usize, const N: usize>(
         }
     }
     let got = bvh.closest_triangle_with(stack, ray, blocks).unwrap();
+    // The validated BVH's unchecked queries: the same answers, to the bit.
+    let valid = bvh.validated(tris.len()).unwrap();
+    assert_eq!(
+        valid.closest_triangle_with(stack, ray, blocks),
+        Ok(got),
+        "{ray:?}"
+    );
+    assert_eq!(
+        valid.occluded_triangles_with(stack, ray, blocks),
+        bvh.occluded_triangles_with(stack, ray, blocks),
+        "{ray:?}"
+    );
     match (got, want) {
         (None, None) => {}
         (Some((gi, gh)), Some((wi, wh))) => {
@@ -1425,11 +1437,18 @@ fn mutated_wide_bvh_never_panics<const W: usize, const N: usize>(
         let any = bvh.any_hit(&ray, |id| scene.intersect(id, &ray).is_some());
         let cb = bvh.closest_triangle_with(stack, &ray, &blocks);
         let ob = bvh.occluded_triangles_with(stack, &ray, &blocks);
+        prop_assert_eq!(bvh.validated(scene.count()).map(|_| ()), valid);
         if valid.is_ok() {
             prop_assert!(closest.is_ok() && any.is_ok());
             // Blocks may still be misaligned by a count edit; anything else is fine.
             prop_assert!(cb.is_ok() || cb == Err(BvhError::LeafOutOfRange));
             prop_assert!(ob.is_ok() || ob == Err(BvhError::LeafOutOfRange));
+            // A mutated tree that validates: the unchecked queries give the same answers
+            // (here, where they trust the tree, an unsound validation would read out of
+            // bounds).
+            let trusted = bvh.validated(scene.count()).unwrap();
+            prop_assert_eq!(trusted.closest_triangle_with(stack, &ray, &blocks), cb);
+            prop_assert_eq!(trusted.occluded_triangles_with(stack, &ray, &blocks), ob);
         }
     }
     Ok(())

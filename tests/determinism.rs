@@ -205,9 +205,20 @@ fn block_queries<const W: usize, const N: usize>(
     stack: &mut whitted::bvh::WideStack<N>,
     r: &mut common::Rng,
 ) {
+    // The validated BVH's unchecked queries must give the same answers (not hashed again).
+    let valid = bvh.validated(usize::MAX).unwrap();
     for _ in 0..20_000 {
         let o = common::unit(r) * 5.0;
         let ray = Ray::new(o, common::unit(r) * 2.0 - o);
+        let seg = Ray::segment(ray.origin, ray.dir, 0.0, 2.0);
+        assert_eq!(
+            valid.closest_triangle_with(stack, &ray, blocks),
+            bvh.closest_triangle_with(stack, &ray, blocks)
+        );
+        assert_eq!(
+            valid.occluded_triangles_with(stack, &seg, blocks),
+            bvh.occluded_triangles_with(stack, &seg, blocks)
+        );
         match bvh.closest_triangle_with(stack, &ray, blocks) {
             Ok(Some((id, h))) => {
                 d.0.write_u32(id);
@@ -216,7 +227,6 @@ fn block_queries<const W: usize, const N: usize>(
             Ok(None) => d.0.write_u8(0),
             Err(_) => d.0.write_u8(2),
         }
-        let seg = Ray::segment(ray.origin, ray.dir, 0.0, 2.0);
         d.0.write_u8((bvh.occluded_triangles_with(stack, &seg, blocks) == Ok(true)) as u8);
     }
 }

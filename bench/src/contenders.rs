@@ -4,7 +4,7 @@ use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::RayHit;
-use whitted::bvh::{Bvh, Bvh8Stack, WideBvh};
+use whitted::bvh::{Bvh, Bvh8Stack, ValidWideBvh};
 use whitted::trace::Triangle;
 use whitted::{ray_triangle_pre, Ray, Triangle4, WatertightRay};
 
@@ -38,11 +38,12 @@ pub trait Contender: Sync {
 }
 
 /// whitted's `W`-wide BVH (`Bvh8`: contender `whitted`, the kernel's fast path; `Bvh4`:
-/// `whitted-bvh4`, the trace's wide path), converted once from obvhs's `Bvh2`, with its
+/// `whitted-bvh4`, the trace's wide path), converted once from obvhs's `Bvh2` and validated
+/// once (the queries of a [`ValidWideBvh`] skip the per-node checks), with its
 /// triangles in `Triangle4` blocks, four watertight tests at a time (`closest_triangle`,
 /// `occluded_triangles`).
 pub struct WhittedWide<'a, const W: usize> {
-    pub bvh: WideBvh<'a, W>,
+    pub bvh: ValidWideBvh<'a, W>,
     pub blocks: &'a [Triangle4],
 }
 

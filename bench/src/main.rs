@@ -286,13 +286,19 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     // then the host-side collapse; the time counts both.
     let (owned4, blocks, build4) = build_wide(&triangles, build_bvh4);
     let whitted4 = WhittedWide {
-        bvh: owned4.as_wide(),
+        bvh: owned4
+            .as_wide()
+            .validated(triangles.len())
+            .expect("the wide conversion is valid"),
         blocks: &blocks,
     };
     let bvh4_bytes = owned4.memory_bytes();
     let (owned8, blocks8, build8) = build_wide(&triangles, build_bvh8);
     let whitted8 = WhittedWide {
-        bvh: owned8.as_wide(),
+        bvh: owned8
+            .as_wide()
+            .validated(triangles.len())
+            .expect("the wide conversion is valid"),
         blocks: &blocks8,
     };
     let whitted = Whitted { bvh, tris };

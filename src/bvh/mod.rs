@@ -52,5 +52,7 @@ pub use wide_build::{
 };
 pub use wide_node::{Bvh4Node, Bvh8Node, WideNode, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};
 pub use wide_traverse::{
-    Bvh4, Bvh4Stack, Bvh8, Bvh8Stack, WideBvh, WideStack, BVH4_STACK_SIZE, BVH8_STACK_SIZE,
+    wide_stack_size, Bvh4, Bvh4Stack, Bvh8, Bvh8Stack, WideBvh, WideStack, BVH4_STACK_SIZE,
+    BVH8_STACK_SIZE,
 };
+pub use wide_validate::{ValidBvh4, ValidBvh8, ValidWideBvh};

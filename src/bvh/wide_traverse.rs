@@ -330,6 +330,54 @@ fn planes(inv: glam::Vec3) -> ([usize; 3], [usize; 3]) {
     ([nx, 1 + ny, 2 + nz], [3 - nx, 4 - ny, 5 - nz])
 }
 
+/// The stack entries a walk over a validated `W`-wide tree can need: every visit pushes at
+/// most `W - 1` children, and the pending entries are siblings of the nodes on the current
+/// path, whose depth [`WideBvh::validate`] bounds by [`MAX_TRAVERSAL_DEPTH`]:
+/// `(W - 1) * (MAX_TRAVERSAL_DEPTH + 1)` ([`BVH4_STACK_SIZE`], [`BVH8_STACK_SIZE`]).
+///
+/// ```
+/// use whitted::bvh::{wide_stack_size, BVH4_STACK_SIZE, BVH8_STACK_SIZE};
+/// assert_eq!((wide_stack_size(4), wide_stack_size(8)), (BVH4_STACK_SIZE, BVH8_STACK_SIZE));
+/// ```
+pub const fn wide_stack_size(width: usize) -> usize {
+    width.saturating_sub(1) * (MAX_TRAVERSAL_DEPTH + 1)
+}
+
+/// `stack[i]`: checked (past the end is [`BvhError::StackOverflow`]) unless `TRUSTED`.
+///
+/// # Safety
+/// If `TRUSTED`, `i < N`.
+#[inline(always)]
+unsafe fn slot<const TRUSTED: bool, const N: usize>(
+    stack: &mut [Pending; N],
+    i: usize,
+) -> Result<&mut Pending, BvhError> {
+    if TRUSTED {
+        // SAFETY: the caller's contract.
+        Ok(unsafe { stack.get_unchecked_mut(i) })
+    } else {
+        stack.get_mut(i).ok_or(BvhError::StackOverflow)
+    }
+}
+
+/// `stack[base..=last]`, checked unless `TRUSTED`.
+///
+/// # Safety
+/// If `TRUSTED`, `base <= last < N`.
+#[inline(always)]
+unsafe fn segment<const TRUSTED: bool, const N: usize>(
+    stack: &mut [Pending; N],
+    base: usize,
+    last: usize,
+) -> Result<&mut [Pending], BvhError> {
+    if TRUSTED {
+        // SAFETY: the caller's contract.
+        Ok(unsafe { stack.get_unchecked_mut(base..=last) })
+    } else {
+        stack.get_mut(base..=last).ok_or(BvhError::StackOverflow)
+    }
+}
+
 impl<'a, const W: usize> WideBvh<'a, W> {
     /// Borrows `nodes` and `primitive_indices` (no check: see [`WideBvh::validate`]).
     ///
@@ -448,16 +496,25 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         if !ray.is_valid() {
             return Ok(false);
         }
-        self.walk_valid::<ORDERED, N, F>(stack, ray, on_leaf)
+        // SAFETY: not trusted: every index is checked.
+        unsafe { self.walk_valid::<ORDERED, false, N, F>(stack, ray, on_leaf) }
     }
 
     /// [`WideBvh::walk`] for a ray the caller has found valid ([`Ray::is_valid`]): the block
-    /// queries know it from their [`WatertightRay`] and do not test it twice. An invalid ray
-    /// here is not memory-unsafe (every index is still checked, the walk still bounded), but
-    /// which leaves it visits is unspecified.
+    /// queries know it from their [`WatertightRay`] and do not test it twice. Untrusted, an
+    /// invalid ray here is not memory-unsafe (every index is still checked, the walk still
+    /// bounded), but which leaves it visits is unspecified.
+    ///
+    /// `TRUSTED` drops the checks that [`WideBvh::validate`] has made once for the whole tree
+    /// (node indices, the cycle budget, the stack's capacity; see [`ValidWideBvh`]).
+    ///
+    /// # Safety
+    /// If `TRUSTED`: `self` passed [`WideBvh::validate`], `ray` is valid, and `N` is at least
+    /// [`wide_stack_size`]`(W)`.
     #[inline(always)]
-    fn walk_valid<
+    unsafe fn walk_valid<
         const ORDERED: bool,
+        const TRUSTED: bool,
         const N: usize,
         F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
     >(
@@ -469,11 +526,16 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         if W % 8 == 0 {
             if let Some(avx) = Avx::detect() {
-                // SAFETY: `detect` found AVX on this CPU.
-                return unsafe { self.walk_avx::<ORDERED, N, F>(avx, stack, ray, on_leaf) };
+                // SAFETY: `detect` found AVX on this CPU; the rest is the caller's contract.
+                return unsafe {
+                    self.walk_avx::<ORDERED, TRUSTED, N, F>(avx, stack, ray, on_leaf)
+                };
             }
         }
-        self.walk_slab::<ORDERED, N, _, F>(stack, ray, SlabRay4::new(ray), on_leaf)
+        // SAFETY: the caller's contract.
+        unsafe {
+            self.walk_slab::<ORDERED, TRUSTED, N, _, F>(stack, ray, SlabRay4::new(ray), on_leaf)
+        }
     }
 
     /// [`WideBvh::walk`] with the four-lane slab test on every CPU ([`SlabRay4`]: SSE2, NEON
@@ -492,14 +554,21 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         if !ray.is_valid() {
             return Ok(false);
         }
-        self.walk_slab::<ORDERED, N, _, F>(stack, ray, SlabRay4::new(ray), on_leaf)
+        // SAFETY: not trusted: every index is checked.
+        unsafe {
+            self.walk_slab::<ORDERED, false, N, _, F>(stack, ray, SlabRay4::new(ray), on_leaf)
+        }
     }
 
     /// [`WideBvh::walk`] compiled for AVX, with the 8-lane slab test.
+    ///
+    /// # Safety
+    /// [`WideBvh::walk_valid`]'s.
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[target_feature(enable = "avx")]
-    fn walk_avx<
+    unsafe fn walk_avx<
         const ORDERED: bool,
+        const TRUSTED: bool,
         const N: usize,
         F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
     >(
@@ -509,14 +578,26 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         on_leaf: F,
     ) -> Result<bool, BvhError> {
-        self.walk_slab::<ORDERED, N, _, F>(stack, ray, SlabRay8::new(avx, ray), on_leaf)
+        // SAFETY: the caller's contract.
+        unsafe {
+            self.walk_slab::<ORDERED, TRUSTED, N, _, F>(
+                stack,
+                ray,
+                SlabRay8::new(avx, ray),
+                on_leaf,
+            )
+        }
     }
 
     /// [`WideBvh::walk`] with the slab test `slab` (made from `ray`, which the caller has
     /// checked is valid).
+    ///
+    /// # Safety
+    /// [`WideBvh::walk_valid`]'s.
     #[inline(always)]
-    fn walk_slab<
+    unsafe fn walk_slab<
         const ORDERED: bool,
+        const TRUSTED: bool,
         const N: usize,
         S: SlabTest<W>,
         F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
@@ -548,14 +629,24 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                     t_far = far_bound(t_max);
                 }
             } else {
-                let node = self
-                    .nodes
-                    .get(child as usize)
-                    .ok_or(BvhError::ChildOutOfRange)?;
-                if budget == 0 {
-                    return Err(BvhError::Cycle);
-                }
-                budget -= 1;
+                let node = if TRUSTED {
+                    // SAFETY: `child` is the root (`nodes` is not empty) or an inner child of
+                    // a node, reached because the valid ray entered its box, which no valid
+                    // ray does for an empty child's inverted infinite box; a validated tree's
+                    // inner children index `nodes`. Its structure bounds the walk as the
+                    // budget does (`validate` visited every node this walk can reach).
+                    unsafe { self.nodes.get_unchecked(child as usize) }
+                } else {
+                    let node = self
+                        .nodes
+                        .get(child as usize)
+                        .ok_or(BvhError::ChildOutOfRange)?;
+                    if budget == 0 {
+                        return Err(BvhError::Cycle);
+                    }
+                    budget -= 1;
+                    node
+                };
                 // Empty children have inverted infinite boxes, which no ray enters (validate
                 // checks it; an empty child that is entered anyway is ChildOutOfRange below).
                 let (hits, t_entry) = slab.test(node, t_far);
@@ -584,8 +675,10 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                         // Occlusion: no order needed; descend into the first, push the rest.
                         let mut more = rest;
                         while more != 0 {
-                            let slot = stack.get_mut(len).ok_or(BvhError::StackOverflow)?;
-                            *slot = at(more.trailing_zeros() as usize);
+                            // SAFETY (here and below): if trusted, a validated tree's depth bound
+                            // keeps `len < wide_stack_size(W) <= N` (see `wide_stack_size`).
+                            *unsafe { slot::<TRUSTED, N>(stack, len) }? =
+                                at(more.trailing_zeros() as usize);
                             more &= more - 1;
                             len += 1;
                         }
@@ -602,7 +695,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                         } else {
                             (a, b)
                         };
-                        *stack.get_mut(len).ok_or(BvhError::StackOverflow)? = far;
+                        // SAFETY: as above.
+                        *unsafe { slot::<TRUSTED, N>(stack, len) }? = far;
                         len += 1;
                         (child, count) = (near.child, near.count);
                         continue;
@@ -621,9 +715,11 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                         more &= more - 1;
                         if p.t_entry < near.t_entry {
                             core::mem::swap(&mut p, &mut near);
-                            *stack.get_mut(len).ok_or(BvhError::StackOverflow)? = p;
+                            // SAFETY: as above.
+                            *unsafe { slot::<TRUSTED, N>(stack, len) }? = p;
                         } else {
-                            let seg = stack.get_mut(base..=len).ok_or(BvhError::StackOverflow)?;
+                            // SAFETY: as above (`base <= len`).
+                            let seg = unsafe { segment::<TRUSTED, N>(stack, base, len) }?;
                             let mut k = seg.len() - 1;
                             while let Some(&prev) = k.checked_sub(1).and_then(|j| seg.get(j)) {
                                 if prev.t_entry > p.t_entry {
@@ -795,6 +891,22 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
+        // SAFETY: not trusted: every index is checked.
+        unsafe { self.closest_triangle_in::<false, N>(stack, ray, blocks) }
+    }
+
+    /// [`Bvh4::closest_triangle_with`], trusting the tree's structure if `TRUSTED`
+    /// ([`ValidWideBvh::closest_triangle_with`]).
+    ///
+    /// # Safety
+    /// If `TRUSTED`: `self` passed [`WideBvh::validate`] and `N >= wide_stack_size(W)`.
+    #[inline(always)]
+    pub(crate) unsafe fn closest_triangle_in<const TRUSTED: bool, const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
         // The watertight set-up, once per ray, before the walk: nothing in the first box tests
         // waits for it, so out-of-order execution overlaps its long chain (a division) with
         // them. Made lazily at the first leaf instead, it sat on the path to that leaf: 3-8 %
@@ -807,18 +919,21 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         // The nearest candidate so far, its normal and point not yet computed (one per query).
         let mut best: Option<(&Triangle4, Deferred)> = None;
         let mut probe = *ray;
-        self.walk_valid::<true, N, _>(stack, ray, |first, count, t_max| {
-            let leaf = Self::leaf_blocks(first, count, blocks)?;
-            let pre = &pre;
-            for block in leaf {
-                probe.t_max = *t_max;
-                if let Some(d) = block.closest_deferred(pre, &probe) {
-                    *t_max = d.t;
-                    best = Some((block, d));
+        // SAFETY: the caller's contract; `pre.valid` is `ray.is_valid()`.
+        unsafe {
+            self.walk_valid::<true, TRUSTED, N, _>(stack, ray, |first, count, t_max| {
+                let leaf = Self::leaf_blocks(first, count, blocks)?;
+                let pre = &pre;
+                for block in leaf {
+                    probe.t_max = *t_max;
+                    if let Some(d) = block.closest_deferred(pre, &probe) {
+                        *t_max = d.t;
+                        best = Some((block, d));
+                    }
                 }
-            }
-            Ok(false)
-        })?;
+                Ok(false)
+            })
+        }?;
         let Some((block, d)) = best else {
             return Ok(None);
         };
@@ -899,15 +1014,34 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<bool, BvhError> {
+        // SAFETY: not trusted: every index is checked.
+        unsafe { self.occluded_triangles_in::<false, N>(stack, ray, blocks) }
+    }
+
+    /// [`Bvh4::occluded_triangles_with`], trusting the tree's structure if `TRUSTED`
+    /// ([`ValidWideBvh::occluded_triangles_with`]).
+    ///
+    /// # Safety
+    /// If `TRUSTED`: `self` passed [`WideBvh::validate`] and `N >= wide_stack_size(W)`.
+    #[inline(always)]
+    pub(crate) unsafe fn occluded_triangles_in<const TRUSTED: bool, const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<bool, BvhError> {
         // Before the walk, as in `closest_triangle_with`.
         let pre = WatertightRay::new(ray);
         if !pre.valid {
             return Ok(false);
         }
-        self.walk_valid::<false, N, _>(stack, ray, |first, count, _| {
-            let leaf = Self::leaf_blocks(first, count, blocks)?;
-            Ok(leaf.iter().any(|b| b.any(&pre, ray)))
-        })
+        // SAFETY: the caller's contract; `pre.valid` is `ray.is_valid()`.
+        unsafe {
+            self.walk_valid::<false, TRUSTED, N, _>(stack, ray, |first, count, _| {
+                let leaf = Self::leaf_blocks(first, count, blocks)?;
+                Ok(leaf.iter().any(|b| b.any(&pre, ray)))
+            })
+        }
     }
 }
 

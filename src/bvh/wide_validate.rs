@@ -2,7 +2,8 @@
 
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
 use super::wide_node::{WideNode, EMPTY_SLOT};
-use super::wide_traverse::{WideBvh, BVH8_STACK_SIZE};
+use super::wide_traverse::{wide_stack_size, WideBvh, WideStack, BVH8_STACK_SIZE};
+use crate::{Hit, Ray, Triangle4};
 
 /// True if the box `(lo, hi)` lies inside `(plo, phi)` (NaN compares as inside; NaN boxes
 /// are reported on their own).
@@ -165,5 +166,143 @@ impl<const W: usize> WideBvh<'_, W> {
             }
         }
         Ok(())
+    }
+}
+
+/// A [`WideBvh`] that passed [`WideBvh::validate`], made only by [`WideBvh::validated`]. It
+/// borrows the same slices, which cannot change while borrowed, so its block queries skip the
+/// checks that validation has made once for the whole tree: the node index bounds, the cycle
+/// budget and the stack's capacity. Their stack must have at least
+/// [`wide_stack_size`]`(W)` entries ([`Bvh4Stack`](crate::bvh::Bvh4Stack),
+/// [`Bvh8Stack`](crate::bvh::Bvh8Stack)), which is checked at compile time.
+///
+/// The answers are those of the same [`WideBvh`] queries, bit for bit; a leaf whose slots are
+/// not whole blocks of `blocks` is still [`BvhError::LeafOutOfRange`]. This is the fast path
+/// for a host that validates its BVH once and traces many rays through it (5 to 8 % fewer
+/// instructions per query on the benchmark meshes, `docs/performance.md`, phase 7).
+///
+/// ```
+/// use whitted::{bvh::{build_bvh8, BuildQuality, Bvh8Stack}, Ray, Vec3};
+/// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]];
+/// let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
+/// let blocks = owned.triangle_blocks(&tris);
+/// let valid = owned.as_bvh8().validated(tris.len()).unwrap();
+/// let mut stack = Bvh8Stack::new();
+/// let ray = Ray::new(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z);
+/// let hit = valid.closest_triangle_with(&mut stack, &ray, &blocks).unwrap();
+/// assert_eq!(hit.map(|(id, h)| (id, h.t)), Some((0, 2.0)));
+/// assert_eq!(valid.occluded_triangles_with(&mut stack, &ray, &blocks), Ok(true));
+/// ```
+///
+/// A stack too small for the width does not compile:
+///
+/// ```compile_fail
+/// use whitted::{bvh::{Bvh8, WideStack}, Ray, Vec3};
+/// let valid = Bvh8::new(&[], &[]).validated(0).unwrap();
+/// let mut small = WideStack::<4>::new();
+/// let _ = valid.occluded_triangles_with(&mut small, &Ray::new(Vec3::ZERO, Vec3::X), &[]);
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct ValidWideBvh<'a, const W: usize> {
+    bvh: WideBvh<'a, W>,
+}
+
+/// A validated 4-wide BVH ([`ValidWideBvh`] of a [`Bvh4`](crate::bvh::Bvh4)).
+///
+/// ```
+/// let valid = whitted::bvh::Bvh4::new(&[], &[]).validated(0).unwrap();
+/// assert!(valid.bvh().nodes.is_empty());
+/// ```
+pub type ValidBvh4<'a> = ValidWideBvh<'a, 4>;
+
+/// A validated 8-wide BVH ([`ValidWideBvh`] of a [`Bvh8`](crate::bvh::Bvh8)).
+///
+/// ```
+/// let valid = whitted::bvh::Bvh8::new(&[], &[]).validated(0).unwrap();
+/// assert!(valid.bvh().nodes.is_empty());
+/// ```
+pub type ValidBvh8<'a> = ValidWideBvh<'a, 8>;
+
+impl<'a, const W: usize> WideBvh<'a, W> {
+    /// [`WideBvh::validate`], keeping the proof: the [`ValidWideBvh`] whose queries need not
+    /// check the tree again, or the first error found.
+    ///
+    /// ```
+    /// use whitted::bvh::{Bvh4, Bvh4Node, BvhError};
+    /// let mut root = Bvh4Node::EMPTY;
+    /// root.set_child(0, [0.0; 3], [1.0; 3], 7, 0); // an inner child: node 7, missing
+    /// let nodes = [root];
+    /// let bvh = Bvh4::new(&nodes, &[]);
+    /// assert_eq!(bvh.validated(0).map(|_| ()), Err(BvhError::ChildOutOfRange));
+    /// ```
+    pub fn validated(self, primitive_count: usize) -> Result<ValidWideBvh<'a, W>, BvhError> {
+        self.validate(primitive_count)?;
+        Ok(ValidWideBvh { bvh: self })
+    }
+}
+
+impl<'a, const W: usize> ValidWideBvh<'a, W> {
+    /// The validated BVH, for its other queries (which check as they go).
+    ///
+    /// ```
+    /// let valid = whitted::bvh::Bvh8::new(&[], &[]).validated(0).unwrap();
+    /// assert_eq!(valid.bvh().primitive_indices.len(), 0);
+    /// ```
+    #[inline]
+    pub const fn bvh(&self) -> WideBvh<'a, W> {
+        self.bvh
+    }
+
+    /// [`WideBvh::closest_triangle_with`] without the checks validation has made; `N` must be
+    /// at least [`wide_stack_size`]`(W)` (a compile-time error otherwise).
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality, Bvh4Stack}, Ray, Vec3};
+    /// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]];
+    /// let owned = build_bvh4(&tris, &[], BuildQuality::Medium);
+    /// let blocks = owned.triangle_blocks(&tris);
+    /// let valid = owned.as_bvh4().validated(1).unwrap();
+    /// let ray = Ray::new(Vec3::new(2.0, 0.25, 0.0), -Vec3::Z); // beside the triangle
+    /// assert_eq!(valid.closest_triangle_with(&mut Bvh4Stack::new(), &ray, &blocks), Ok(None));
+    /// ```
+    #[inline]
+    pub fn closest_triangle_with<const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        const { assert!(N >= wide_stack_size(W)) };
+        // SAFETY: `self.bvh` passed `validate` (the only way to make `self`) and borrows
+        // immutable slices; `N` is large enough (asserted above).
+        unsafe { self.bvh.closest_triangle_in::<true, N>(stack, ray, blocks) }
+    }
+
+    /// [`WideBvh::occluded_triangles_with`] without the checks validation has made; `N` must
+    /// be at least [`wide_stack_size`]`(W)` (a compile-time error otherwise).
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality, Bvh4Stack}, Ray, Vec3};
+    /// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]];
+    /// let owned = build_bvh4(&tris, &[], BuildQuality::Medium);
+    /// let blocks = owned.triangle_blocks(&tris);
+    /// let valid = owned.as_bvh4().validated(1).unwrap();
+    /// let o = Vec3::new(0.25, 0.25, 0.0);
+    /// let mut stack = Bvh4Stack::new();
+    /// assert_eq!(valid.occluded_triangles_with(&mut stack, &Ray::segment(o, -Vec3::Z, 0.0, 1.5), &blocks), Ok(false));
+    /// ```
+    #[inline]
+    pub fn occluded_triangles_with<const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<bool, BvhError> {
+        const { assert!(N >= wide_stack_size(W)) };
+        // SAFETY: as in `closest_triangle_with`.
+        unsafe {
+            self.bvh
+                .occluded_triangles_in::<true, N>(stack, ray, blocks)
+        }
     }
 }
