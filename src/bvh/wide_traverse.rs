@@ -647,8 +647,9 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                     budget -= 1;
                     node
                 };
-                // Empty children have inverted infinite boxes, which no ray enters (validate
-                // checks it; an empty child that is entered anyway is ChildOutOfRange below).
+                // Empty children have inverted infinite boxes, which no valid ray enters
+                // (validate checks it; untrusted, an empty child entered anyway is
+                // ChildOutOfRange at its fetch above).
                 let (hits, t_entry) = slab.test(node, t_far);
                 if hits != 0 {
                     let at = |i: usize| Pending {
