@@ -886,6 +886,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// assert_eq!(hit.map(|(id, h)| (id, h.t)), Some((0, 2.0)));
     /// ```
     #[inline]
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
     pub fn closest_triangle_with<const N: usize>(
         &self,
         stack: &mut WideStack<N>,
@@ -1009,6 +1010,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// assert_eq!(owned.as_bvh4().occluded_triangles_with(&mut stack, &ray, &blocks), Ok(true));
     /// ```
     #[inline]
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
     pub fn occluded_triangles_with<const N: usize>(
         &self,
         stack: &mut WideStack<N>,
@@ -1054,9 +1056,9 @@ mod tests {
     use crate::bvh::{ray_aabb, Bvh4Node, Bvh8Node};
     use glam::Vec3;
 
-    /// Calls `validate` and the block queries on opaque (black-boxed) input, so that the
-    /// `whitted_no_panic` build must prove `validate` panic-free (the block queries are not
-    /// proven: their out-of-line scalar calls defeat the proof); pins one closed-form answer.
+    /// Calls `validate` and the block queries (checked and validated, 4- and 8-wide) on
+    /// opaque (black-boxed) input, so that the `whitted_no_panic` build must prove them
+    /// panic-free; pins one closed-form answer.
     #[test]
     fn block_queries_on_opaque_input() {
         let mut root = Bvh4Node::EMPTY;
@@ -1077,6 +1079,34 @@ mod tests {
         assert_eq!(hit.map(|h| h.map(|(id, h)| (id, h.t))), Ok(Some((7, 2.0))));
         assert_eq!(
             bvh.occluded_triangles_with(&mut stack, &ray, &blocks),
+            Ok(true)
+        );
+        let valid = Bvh4::new(&nodes, &slots).validated(8).unwrap();
+        let hit = valid.closest_triangle_with(&mut stack, &ray, &blocks);
+        assert_eq!(hit.map(|h| h.map(|(id, h)| (id, h.t))), Ok(Some((7, 2.0))));
+        assert_eq!(
+            valid.occluded_triangles_with(&mut stack, &ray, &blocks),
+            Ok(true)
+        );
+        // The 8-wide queries (the AVX walk where the CPU has AVX), checked and validated.
+        let mut root8 = Bvh8Node::EMPTY;
+        root8.set_child(5, [0.0, 0.0, -2.0], [1.0, 1.0, -2.0], 0, 4);
+        let nodes8 = core::hint::black_box([root8]);
+        let bvh8 = Bvh8::new(&nodes8, &slots);
+        let valid8 = bvh8.validated(8).unwrap();
+        let mut stack8 = Bvh8Stack::new();
+        for hit in [
+            bvh8.closest_triangle_with(&mut stack8, &ray, &blocks),
+            valid8.closest_triangle_with(&mut stack8, &ray, &blocks),
+        ] {
+            assert_eq!(hit.map(|h| h.map(|(id, h)| (id, h.t))), Ok(Some((7, 2.0))));
+        }
+        assert_eq!(
+            bvh8.occluded_triangles_with(&mut stack8, &ray, &blocks),
+            Ok(true)
+        );
+        assert_eq!(
+            valid8.occluded_triangles_with(&mut stack8, &ray, &blocks),
             Ok(true)
         );
     }

@@ -266,6 +266,7 @@ impl<'a, const W: usize> ValidWideBvh<'a, W> {
     /// assert_eq!(valid.closest_triangle_with(&mut Bvh4Stack::new(), &ray, &blocks), Ok(None));
     /// ```
     #[inline]
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
     pub fn closest_triangle_with<const N: usize>(
         &self,
         stack: &mut WideStack<N>,
@@ -292,6 +293,7 @@ impl<'a, const W: usize> ValidWideBvh<'a, W> {
     /// assert_eq!(valid.occluded_triangles_with(&mut stack, &Ray::segment(o, -Vec3::Z, 0.0, 1.5), &blocks), Ok(false));
     /// ```
     #[inline]
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
     pub fn occluded_triangles_with<const N: usize>(
         &self,
         stack: &mut WideStack<N>,
