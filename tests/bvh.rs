@@ -1430,6 +1430,8 @@ fn mutated_wide_bvh_never_panics<const W: usize, const N: usize>(
     }
     let bvh = WideBvh::new(&nodes, &idx);
     let valid = bvh.validate(scene.count());
+    let trusted = bvh.validated(scene.count());
+    prop_assert_eq!(trusted.map(|_| ()), valid);
     let rng = &mut rng(ray_seed);
     for _ in 0..4 {
         let ray = random_ray(rng, 2.0);
@@ -1437,16 +1439,15 @@ fn mutated_wide_bvh_never_panics<const W: usize, const N: usize>(
         let any = bvh.any_hit(&ray, |id| scene.intersect(id, &ray).is_some());
         let cb = bvh.closest_triangle_with(stack, &ray, &blocks);
         let ob = bvh.occluded_triangles_with(stack, &ray, &blocks);
-        prop_assert_eq!(bvh.validated(scene.count()).map(|_| ()), valid);
         if valid.is_ok() {
             prop_assert!(closest.is_ok() && any.is_ok());
             // Blocks may still be misaligned by a count edit; anything else is fine.
             prop_assert!(cb.is_ok() || cb == Err(BvhError::LeafOutOfRange));
             prop_assert!(ob.is_ok() || ob == Err(BvhError::LeafOutOfRange));
-            // A mutated tree that validates: the unchecked queries give the same answers
-            // (here, where they trust the tree, an unsound validation would read out of
-            // bounds).
-            let trusted = bvh.validated(scene.count()).unwrap();
+        }
+        // A mutated tree that validates: the unchecked queries give the same answers (here,
+        // where they trust the tree, an unsound validation would read out of bounds).
+        if let Ok(trusted) = &trusted {
             prop_assert_eq!(trusted.closest_triangle_with(stack, &ray, &blocks), cb);
             prop_assert_eq!(trusted.occluded_triangles_with(stack, &ray, &blocks), ob);
         }

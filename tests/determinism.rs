@@ -211,15 +211,11 @@ fn block_queries<const W: usize, const N: usize>(
         let o = common::unit(r) * 5.0;
         let ray = Ray::new(o, common::unit(r) * 2.0 - o);
         let seg = Ray::segment(ray.origin, ray.dir, 0.0, 2.0);
-        assert_eq!(
-            valid.closest_triangle_with(stack, &ray, blocks),
-            bvh.closest_triangle_with(stack, &ray, blocks)
-        );
-        assert_eq!(
-            valid.occluded_triangles_with(stack, &seg, blocks),
-            bvh.occluded_triangles_with(stack, &seg, blocks)
-        );
-        match bvh.closest_triangle_with(stack, &ray, blocks) {
+        let closest = bvh.closest_triangle_with(stack, &ray, blocks);
+        let occluded = bvh.occluded_triangles_with(stack, &seg, blocks);
+        assert_eq!(valid.closest_triangle_with(stack, &ray, blocks), closest);
+        assert_eq!(valid.occluded_triangles_with(stack, &seg, blocks), occluded);
+        match closest {
             Ok(Some((id, h))) => {
                 d.0.write_u32(id);
                 d.hit(Some(h));
@@ -227,7 +223,7 @@ fn block_queries<const W: usize, const N: usize>(
             Ok(None) => d.0.write_u8(0),
             Err(_) => d.0.write_u8(2),
         }
-        d.0.write_u8((bvh.occluded_triangles_with(stack, &seg, blocks) == Ok(true)) as u8);
+        d.0.write_u8((occluded == Ok(true)) as u8);
     }
 }
 

@@ -20,7 +20,7 @@ use crate::{Hit, Ray, Triangle4, WatertightRay};
 /// ```
 /// assert_eq!(whitted::bvh::BVH4_STACK_SIZE, 3 * (whitted::bvh::MAX_TRAVERSAL_DEPTH + 1));
 /// ```
-pub const BVH4_STACK_SIZE: usize = 3 * (MAX_TRAVERSAL_DEPTH + 1);
+pub const BVH4_STACK_SIZE: usize = wide_stack_size(4);
 
 /// The same bound for the 8-wide walk (seven pushes per visit): `7 * (MAX_TRAVERSAL_DEPTH + 1)`
 /// entries.
@@ -28,7 +28,7 @@ pub const BVH4_STACK_SIZE: usize = 3 * (MAX_TRAVERSAL_DEPTH + 1);
 /// ```
 /// assert_eq!(whitted::bvh::BVH8_STACK_SIZE, 7 * (whitted::bvh::MAX_TRAVERSAL_DEPTH + 1));
 /// ```
-pub const BVH8_STACK_SIZE: usize = 7 * (MAX_TRAVERSAL_DEPTH + 1);
+pub const BVH8_STACK_SIZE: usize = wide_stack_size(8);
 
 /// A borrowed `W`-wide BVH ([`WideNode`]s and their leaf slots), as
 /// [`OwnedWideBvh`](crate::bvh::OwnedWideBvh) converts it once on the host from a binary BVH:
@@ -333,7 +333,8 @@ fn planes(inv: glam::Vec3) -> ([usize; 3], [usize; 3]) {
 /// The stack entries a walk over a validated `W`-wide tree can need: every visit pushes at
 /// most `W - 1` children, and the pending entries are siblings of the nodes on the current
 /// path, whose depth [`WideBvh::validate`] bounds by [`MAX_TRAVERSAL_DEPTH`]:
-/// `(W - 1) * (MAX_TRAVERSAL_DEPTH + 1)` ([`BVH4_STACK_SIZE`], [`BVH8_STACK_SIZE`]).
+/// `(W - 1) * (MAX_TRAVERSAL_DEPTH + 1)`, which defines [`BVH4_STACK_SIZE`] and
+/// [`BVH8_STACK_SIZE`].
 ///
 /// ```
 /// use whitted::bvh::{wide_stack_size, BVH4_STACK_SIZE, BVH8_STACK_SIZE};

@@ -178,7 +178,7 @@ impl<const W: usize> WideBvh<'_, W> {
 ///
 /// The answers are those of the same [`WideBvh`] queries, bit for bit; a leaf whose slots are
 /// not whole blocks of `blocks` is still [`BvhError::LeafOutOfRange`]. This is the fast path
-/// for a host that validates its BVH once and traces many rays through it (5 to 8 % fewer
+/// for a host that validates its BVH once and traces many rays through it (4 to 8 % fewer
 /// instructions per query on the benchmark meshes, `docs/performance.md`, phase 7).
 ///
 /// ```
