@@ -62,6 +62,19 @@ pub struct WideNode<const W: usize> {
     pub count: [u32; W],
 }
 
+/// A row of [`WideNode::rows`] (`0..8`) as the byte offset of its first lane in a
+/// `WideNode<W>`, for [`WideNode::row_at`].
+#[derive(Clone, Copy)]
+pub(crate) struct RowOffset<const W: usize>(usize);
+
+impl<const W: usize> RowOffset<W> {
+    /// Row `row & 7`.
+    #[inline(always)]
+    pub(crate) const fn new(row: usize) -> Self {
+        Self((row & 7) * core::mem::size_of::<[f32; W]>())
+    }
+}
+
 /// The node of a 4-wide BVH ([`Bvh4`](crate::bvh::Bvh4)): [`WideNode`] with four children.
 ///
 /// ```
@@ -105,6 +118,21 @@ impl<const W: usize> WideNode<W> {
         // valid for reads as `[[f32; W]; 8]` (align 4 <= 64); every bit pattern is a valid f32,
         // and the borrow keeps `self` immutable for the result's lifetime.
         unsafe { &*(self as *const Self).cast::<[[f32; W]; 8]>() }
+    }
+
+    /// Row `row` of [`WideNode::rows`], addressed by its byte offset (one address addition
+    /// per plane in the slab test, no multiplication).
+    #[inline(always)]
+    pub(crate) fn row_at(&self, row: RowOffset<W>) -> &[f32; W] {
+        // SAFETY: `row.0` is `r * size_of::<[f32; W]>()` for some `r < 8` (`RowOffset::new`),
+        // so the `[f32; W]` there lies inside the eight rows of `rows()` (same layout, same
+        // borrow), aligned (4-byte lanes, offset a multiple of 4).
+        unsafe {
+            &*(self.rows() as *const [[f32; W]; 8])
+                .cast::<u8>()
+                .add(row.0)
+                .cast::<[f32; W]>()
+        }
     }
 
     /// A node with no children (inverted boxes: `+inf` minima, `-inf` maxima).

@@ -7,7 +7,7 @@ use super::lanes::avx::{Avx, F8};
 use super::lanes::{Lanes, F4};
 use super::node::{BvhError, MAX_TRAVERSAL_DEPTH};
 use super::traverse::{closest_step, far_bound, widen_min};
-use super::wide_node::{WideNode, EMPTY_CHILD, EMPTY_SLOT};
+use super::wide_node::{RowOffset, WideNode, EMPTY_CHILD, EMPTY_SLOT};
 use crate::geometry::Deferred;
 use crate::{Hit, Ray, Triangle4, WatertightRay};
 
@@ -152,7 +152,7 @@ impl<const N: usize> Default for WideStack<N> {
 /// The per-ray part of the wide slab test: origin, `1 / d`, the entry and exit planes per
 /// axis, each axis splatted across a group of lanes `L` ([`F4`]; [`F8`] in [`SlabRay8`]).
 #[derive(Clone, Copy)]
-pub(crate) struct SlabRay<L> {
+pub(crate) struct SlabRay<L, const W: usize> {
     origin: [L; 3],
     inv: [L; 3],
     /// The far planes' reciprocal ([`far_reciprocal`]: `1 / d` grown by [`SLAB_FAR_SCALE`]
@@ -161,30 +161,32 @@ pub(crate) struct SlabRay<L> {
     /// True if the far distances are padded after the product (`t_min < 0`, the rare case).
     pad_products: bool,
     /// Per axis: the node row ([`WideNode::rows`]) of the entry plane (the box minimum, or the
-    /// maximum when `1 / d` is negative) and of the exit plane.
-    entry: [usize; 3],
-    exit: [usize; 3],
+    /// maximum when `1 / d` is negative) and of the exit plane, as byte offsets in a node of
+    /// width `W`.
+    entry: [RowOffset<W>; 3],
+    exit: [RowOffset<W>; 3],
     /// `t_min` widened by [`PRUNE_MARGIN`](crate::bvh::PRUNE_MARGIN).
     t_min: L,
 }
 
 /// The four-lane slab test (SSE2, NEON or scalar), for every width and CPU.
-type SlabRay4 = SlabRay<F4>;
+type SlabRay4<const W: usize> = SlabRay<F4, W>;
 
-impl SlabRay4 {
+impl<const W: usize> SlabRay4<W> {
     #[inline(always)]
     fn new(ray: &Ray) -> Self {
         SlabRay::with(ray, F4::splat)
     }
 }
 
-impl<L: Lanes> SlabRay<L> {
+impl<L: Lanes, const W: usize> SlabRay<L, W> {
     /// The test for `ray`, its lanes made by `splat`.
     #[inline(always)]
     fn with(ray: &Ray, splat: impl Fn(f32) -> L) -> Self {
         let inv = inv_dir(ray.dir);
         let o = ray.origin;
         let (entry, exit) = planes(inv);
+        let (entry, exit) = (entry.map(RowOffset::new), exit.map(RowOffset::new));
         let t_min = widen_min(ray.t_min);
         let (inv_far, pad_products) = far_reciprocal(inv, t_min);
         Self {
@@ -221,9 +223,8 @@ impl<L: Lanes> SlabRay<L> {
     /// multiple of 4, at most 32, checked at compile time, and of `L::LANES`, which
     /// [`SlabRay8`] checks).
     #[inline(always)]
-    fn test_groups<const W: usize>(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
+    fn test_groups(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
         const { assert!(W % 4 == 0 && W > 0 && W <= 32) };
-        let rows = node.rows();
         let mut mask = 0u32;
         let mut t_entry = [0.0f32; W];
         let t_start = if self.pad_products {
@@ -246,8 +247,8 @@ impl<L: Lanes> SlabRay<L> {
                     continue;
                 };
                 let (Some(entry), Some(exit)) = (
-                    o.load_from(&rows[entry & 7], start),
-                    o.load_from(&rows[exit & 7], start),
+                    o.load_from(node.row_at(entry), start),
+                    o.load_from(node.row_at(exit), start),
                 ) else {
                     continue;
                 };
@@ -278,7 +279,7 @@ pub(crate) trait SlabTest<const W: usize>: Copy {
     fn test(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]);
 }
 
-impl<const W: usize> SlabTest<W> for SlabRay4 {
+impl<const W: usize> SlabTest<W> for SlabRay4<W> {
     #[inline(always)]
     fn test(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
         self.test_groups(node, t_far)
@@ -290,15 +291,15 @@ impl<const W: usize> SlabTest<W> for SlabRay4 {
 /// bits.
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[derive(Clone, Copy)]
-pub(crate) struct SlabRay8 {
-    wide: SlabRay<F8>,
+pub(crate) struct SlabRay8<const W: usize> {
+    wide: SlabRay<F8, W>,
     /// The four-lane test, for widths that are not a multiple of 8 (the dispatch never makes
     /// a `SlabRay8` for them; for the others this is never read, and optimised away).
-    quad: SlabRay4,
+    quad: SlabRay4<W>,
 }
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-impl SlabRay8 {
+impl<const W: usize> SlabRay8<W> {
     #[inline(always)]
     pub(crate) fn new(avx: Avx, ray: &Ray) -> Self {
         Self {
@@ -309,7 +310,7 @@ impl SlabRay8 {
 }
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-impl<const W: usize> SlabTest<W> for SlabRay8 {
+impl<const W: usize> SlabTest<W> for SlabRay8<W> {
     /// [`SlabRay::test_groups`] on groups of eight lanes (of four for a width that is not a
     /// multiple of 8).
     #[inline(always)]
@@ -1238,9 +1239,8 @@ mod tests {
                 node.set_child(i, b.0.to_array(), b.1.to_array(), 0, 1);
                 node8.set_child(i, b.0.to_array(), b.1.to_array(), 0, 1);
             }
-            let slab = SlabRay4::new(&ray);
-            let (mask4, t4) = slab.test(&node, far_bound(t_max));
-            let (mask, t0) = slab.test(&node8, far_bound(t_max));
+            let (mask4, t4) = SlabRay4::new(&ray).test(&node, far_bound(t_max));
+            let (mask, t0) = SlabRay4::new(&ray).test(&node8, far_bound(t_max));
             // The 4-wide node holds the first four boxes: the same lanes, the same bits.
             assert_eq!(mask4, mask & 0xf);
             // The AVX test of the 8-wide node: the same lanes, the same bits.
