@@ -123,7 +123,7 @@ pub(crate) use imp::F4;
 /// A group of f32 lanes with the slab test's operations: [`F4`] everywhere, and on x86
 /// [`avx::F8`], so that one generic loop tests a node in groups of either width. The
 /// constructors take `self`, which vouches for the instruction set (an `F8` exists only on a
-/// CPU with AVX).
+/// CPU with AVX2).
 pub(crate) trait Lanes: Copy {
     /// The number of lanes.
     const LANES: usize;
@@ -208,7 +208,7 @@ impl Lanes for avx::F8 {
     forward_lane_ops!();
 }
 
-/// Eight f32 lanes in one AVX register, for the 8-wide slab test on x86 CPUs that have AVX,
+/// Eight f32 lanes in one AVX register, for the 8-wide slab test on x86 CPUs that have AVX2,
 /// chosen at run time ([`Avx::detect`]): the same single IEEE operations as [`F4`]
 /// (`VMAXPS`/`VMINPS` are `MAXPS`/`MINPS` on eight lanes, NaN and equal operands included),
 /// so the results are the bits of two `F4` halves.
@@ -219,15 +219,19 @@ pub(crate) mod avx {
     #[cfg(target_arch = "x86_64")]
     use core::arch::x86_64::*;
 
-    cpufeatures::new!(cpuid_avx, "avx");
+    cpufeatures::new!(cpuid_avx, "avx", "avx2");
 
-    /// Proof that the running CPU (and its OS) supports AVX: only [`Avx::detect`] makes one,
+    /// Proof that the running CPU (and its OS) supports AVX and AVX2: only [`Avx::detect`] makes one,
     /// and every [`F8`] is made from one, which is what makes their intrinsics sound.
     #[derive(Clone, Copy)]
     pub(crate) struct Avx(());
 
     impl Avx {
-        /// `Some` when the CPU and OS support AVX (CPUID and XGETBV, read once and cached).
+        /// `Some` when the CPU and OS support AVX and AVX2 (CPUID and XGETBV, read once and
+        /// cached). The 8-lane operations are AVX ones; AVX2 lets the walk splat a register
+        /// across eight lanes in one instruction (`VBROADCASTSS ymm, xmm`), which saves about
+        /// 1 % of a query's instructions (`docs/performance.md`, phase 8), for CPUs from 2013
+        /// on (Haswell, Excavator); older AVX CPUs run the four-lane walk.
         #[inline]
         pub(crate) fn detect() -> Option<Self> {
             cpuid_avx::get().then_some(Self(()))
@@ -337,7 +341,7 @@ mod tests {
         }
     }
 
-    /// The AVX lanes equal two SSE/portable halves bit for bit (on a CPU with AVX; elsewhere
+    /// The AVX lanes equal two SSE/portable halves bit for bit (on a CPU with AVX2; elsewhere
     /// there is nothing to compare).
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[test]

@@ -66,8 +66,8 @@ pub type Bvh4<'a> = WideBvh<'a, 4>;
 
 /// A borrowed 8-wide BVH: [`WideBvh`] over [`Bvh8Node`](crate::bvh::Bvh8Node)s, as
 /// [`OwnedBvh8`](crate::bvh::OwnedBvh8) converts it. The same queries as [`Bvh4`]: each node
-/// visit runs two 4-lane slab tests, for half the tree depth. On x86 CPUs with AVX (detected
-/// at run time, once) every query runs a build of the walk for AVX that tests all eight
+/// visit runs two 4-lane slab tests, for half the tree depth. On x86 CPUs with AVX2 (detected
+/// at run time, once) every query runs a build of the walk for AVX2 that tests all eight
 /// lanes at once: the same IEEE operations per lane, so the same results to the bit.
 ///
 /// ```
@@ -271,7 +271,7 @@ impl<L: Lanes, const W: usize> SlabRay<L, W> {
 }
 
 /// The per-ray slab test of a `W`-wide walk: [`SlabRay4`] (four-lane groups: SSE2, NEON or
-/// scalar) or, on x86 CPUs with AVX, [`SlabRay8`] (eight-lane groups). Both decide every lane
+/// scalar) or, on x86 CPUs with AVX2, [`SlabRay8`] (eight-lane groups). Both decide every lane
 /// exactly as [`ray_aabb`](crate::bvh::ray_aabb) does and return the same entry bits.
 pub(crate) trait SlabTest<const W: usize>: Copy {
     /// The bitmask of the children's boxes the segment `(t_min, t_max)` (padded far end
@@ -479,8 +479,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// children when `on_leaf` shrinks `t_max` either (the boxes of their children are still
     /// tested against the shrunk segment).
     ///
-    /// On x86 CPUs with AVX (detected at run time, once), a walk over nodes whose width is a
-    /// multiple of 8 runs a build of the walk, `on_leaf` included, compiled for AVX, with the
+    /// On x86 CPUs with AVX2 (detected at run time, once), a walk over nodes whose width is a
+    /// multiple of 8 runs a build of the walk, `on_leaf` included, compiled for AVX2, with the
     /// 8-lane slab test ([`SlabRay8`]); elsewhere it runs the four-lane slab test
     /// ([`SlabRay4`]: SSE2, NEON or scalar). Both make the same IEEE operations per lane, so
     /// the same decisions to the bit.
@@ -528,7 +528,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         if W % 8 == 0 {
             if let Some(avx) = Avx::detect() {
-                // SAFETY: `detect` found AVX on this CPU; the rest is the caller's contract.
+                // SAFETY: `detect` found AVX2 on this CPU; the rest is the caller's contract.
                 return unsafe {
                     self.walk_avx::<ORDERED, TRUSTED, N, F>(avx, stack, ray, on_leaf)
                 };
@@ -562,12 +562,12 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         }
     }
 
-    /// [`WideBvh::walk`] compiled for AVX, with the 8-lane slab test.
+    /// [`WideBvh::walk`] compiled for AVX2, with the 8-lane slab test.
     ///
     /// # Safety
     /// [`WideBvh::walk_valid`]'s.
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx")]
+    #[target_feature(enable = "avx,avx2")]
     unsafe fn walk_avx<
         const ORDERED: bool,
         const TRUSTED: bool,
@@ -1090,7 +1090,7 @@ mod tests {
             valid.occluded_triangles_with(&mut stack, &ray, &blocks),
             Ok(true)
         );
-        // The 8-wide queries (the AVX walk where the CPU has AVX), checked and validated.
+        // The 8-wide queries (the AVX walk where the CPU has AVX2), checked and validated.
         let mut root8 = Bvh8Node::EMPTY;
         root8.set_child(5, [0.0, 0.0, -2.0], [1.0, 1.0, -2.0], 0, 4);
         let nodes8 = core::hint::black_box([root8]);
@@ -1176,7 +1176,7 @@ mod tests {
 
     /// Hit children are visited nearest first, ties in child order, whatever their number:
     /// one root with eight leaf children at entry distances 3, 1, 2, 1, 5, 2, 4, 1 (both the
-    /// AVX build, where the CPU has AVX, and the four-lane walk), and every subset of them.
+    /// AVX build, where the CPU has AVX2, and the four-lane walk), and every subset of them.
     #[test]
     fn children_are_visited_nearest_first_ties_in_index_order() {
         let entry = [3.0f32, 1.0, 2.0, 1.0, 5.0, 2.0, 4.0, 1.0];
@@ -1326,7 +1326,7 @@ mod tests {
 
     /// The leaves a closest-hit (`ORDERED`) or occlusion walk over `bvh` visits along `ray`,
     /// in order, with the `t_max` they were visited under, and how the walk ended: the AVX
-    /// build of [`WideBvh::walk`] where the CPU has AVX, or [`WideBvh::walk_portable`]. The
+    /// build of [`WideBvh::walk`] where the CPU has AVX2, or [`WideBvh::walk_portable`]. The
     /// leaf callback tests the leaf's blocks as the block queries do (shrinking `t_max` to
     /// each hit, or stopping at the first blocker).
     #[cfg(feature = "obvhs")]
@@ -1361,7 +1361,7 @@ mod tests {
         (visited, ended)
     }
 
-    /// On a CPU with AVX, walks over an 8-wide BVH run the AVX build; they visit the same
+    /// On a CPU with AVX2, walks over an 8-wide BVH run the AVX2 build; they visit the same
     /// leaves in the same order under the same `t_max`, and end the same way, as the
     /// four-lane walk over the same tree, for closest-hit and occlusion walks, on rays from
     /// everywhere (inside the mesh, far away, axis-aligned with signed zeros, bounded).
