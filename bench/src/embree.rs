@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use embree3::{
     BufferUsage, Device, Format, Geometry, GeometryKind, IntersectContext, RayHit, Scene,
-    INVALID_ID,
+    SceneFlags, INVALID_ID,
 };
 use whitted::trace::Triangle;
 use whitted::Ray;
@@ -14,8 +14,11 @@ use whitted::Ray;
 use crate::contenders::{Contender, Nearest};
 
 /// An Embree scene with one triangle mesh (triangle `i` = primID `i`), default build quality
-/// and scene flags (what a user linking Embree gets).
+/// and scene flags (what a user linking Embree gets), or with `RTC_SCENE_FLAG_ROBUST`.
 pub struct Embree {
+    /// `RTC_SCENE_FLAG_ROBUST`: Embree's robust box test and watertight (Pluecker) triangle
+    /// test, the guarantees whitted's walk always gives.
+    robust: bool,
     scene: Scene<'static>,
     _geometry: Geometry<'static>,
     _device: Device,
@@ -40,7 +43,7 @@ fn ftz_daz() {
 impl Embree {
     /// Builds the scene. Call it on a thread of its own: creating a device sets FTZ/DAZ on the
     /// calling thread, which would change the other contenders' arithmetic there.
-    pub fn new(tris: &[Triangle]) -> Self {
+    pub fn new(tris: &[Triangle], robust: bool) -> Self {
         let device = Device::new().expect("Embree device (is libembree-dev installed?)");
         let allocated = Arc::new(AtomicIsize::new(0));
         let counter = allocated.clone();
@@ -65,6 +68,9 @@ impl Embree {
             .for_each(|(slot, i)| *slot = [3 * i, 3 * i + 1, 3 * i + 2]);
         let geometry = mesh.commit();
         let mut scene = device.create_scene().expect("scene");
+        if robust {
+            scene.set_flags(scene.get_flags() | SceneFlags::ROBUST);
+        }
         scene.attach_geometry(&geometry);
         let before = allocated.load(Ordering::Relaxed);
         let start = Instant::now();
@@ -73,6 +79,7 @@ impl Embree {
         let commit_bytes = (allocated.load(Ordering::Relaxed) - before).max(0) as usize;
         device.unset_memory_monitor_function();
         Self {
+            robust,
             scene,
             _geometry: geometry,
             _device: device,
@@ -88,7 +95,11 @@ fn embree_ray(r: &Ray) -> embree3::Ray {
 
 impl Contender for Embree {
     fn name(&self) -> &'static str {
-        "embree3"
+        if self.robust {
+            "embree3-robust"
+        } else {
+            "embree3"
+        }
     }
 
     fn closest(&self, rays: &[Ray], out: &mut [Nearest], coherent: bool) {

@@ -1,5 +1,6 @@
-//! Traversal speed of whitted against obvhs's own `Bvh2` and `CwBvh` traversals and Embree 3,
-//! all on the same rays, with the nearest hits cross-checked before anything is timed.
+//! Traversal speed of whitted against obvhs's own `Bvh2` and `CwBvh` traversals and Embree 3
+//! (default and `RTC_SCENE_FLAG_ROBUST`), all on the same rays, with the nearest hits
+//! cross-checked before anything is timed.
 //!
 //! ```sh
 //! cargo run --release -p whitted-bench --features embree -- \
@@ -343,16 +344,24 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     );
 
     #[cfg(feature = "embree")]
-    let embree = std::thread::scope(|s| {
-        s.spawn(|| embree::Embree::new(tris))
-            .join()
-            .expect("Embree build")
+    let [embree, embree_robust] = [false, true].map(|robust| {
+        std::thread::scope(|s| {
+            s.spawn(|| embree::Embree::new(tris, robust))
+                .join()
+                .expect("Embree build")
+        })
     });
     #[cfg(feature = "embree")]
     println!(
         "| embree3 | Embree default (BVH4/8 + triangle4 blocks, its own copy of the vertices), TBB build on all cores | {:.1} | {:.1} |",
         embree.build_time.as_secs_f64() * 1e3,
         per_tri(embree.commit_bytes)
+    );
+    #[cfg(feature = "embree")]
+    println!(
+        "| embree3-robust | Embree with RTC_SCENE_FLAG_ROBUST (robust box test, watertight Pluecker triangle4v blocks), TBB build on all cores | {:.1} | {:.1} |",
+        embree_robust.build_time.as_secs_f64() * 1e3,
+        per_tri(embree_robust.commit_bytes)
     );
 
     let mut contenders: Vec<&dyn Contender> = vec![&whitted8, &whitted4];
@@ -361,7 +370,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     }
     contenders.extend([&obvhs2 as &dyn Contender, &obvhs_cw]);
     #[cfg(feature = "embree")]
-    contenders.push(&embree);
+    contenders.extend([&embree as &dyn Contender, &embree_robust]);
     if !args.only.is_empty() {
         let keep =
             |c: &&dyn Contender| c.name() == "whitted" || args.only.iter().any(|o| o == c.name());
