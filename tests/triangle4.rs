@@ -4,11 +4,13 @@
 //! infinite vertices, shared vertices and edges, rays exactly through shared vertices so the
 //! scalar f64 fallback runs, axis-aligned and -0.0 directions, all six axis permutations),
 //! proptest cases, partially filled blocks, shrinking `t_max`, ties, and a closed form.
+//! The Möller–Trumbore side, `Triangle4::closest_fast` and `any_fast`, is compared on the same
+//! cases with the loop over `ray_triangle_fast`.
 
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
-use whitted::{ray_triangle_pre, Hit, Ray, Triangle4, Vec3, WatertightRay};
+use whitted::{ray_triangle_fast, ray_triangle_pre, Hit, Ray, Triangle4, Vec3, WatertightRay};
 
 /// The sequential reference: every used lane in order, `t_max` shrinking to each hit.
 fn sequential(block: &Triangle4, pre: &WatertightRay, ray: &Ray) -> Option<(usize, Hit)> {
@@ -23,6 +25,39 @@ fn sequential(block: &Triangle4, pre: &WatertightRay, ray: &Ray) -> Option<(usiz
         }
     }
     best
+}
+
+/// The sequential Möller–Trumbore reference, as [`sequential`].
+fn sequential_fast(block: &Triangle4, ray: &Ray) -> Option<(usize, Hit)> {
+    let mut best = None;
+    let mut r = *ray;
+    for lane in 0..4 {
+        if let Some((_, [a, b, c])) = block.lane(lane) {
+            if let Some(h) = ray_triangle_fast(&r, a, b, c) {
+                r.t_max = h.t;
+                best = Some((lane, h));
+            }
+        }
+    }
+    best
+}
+
+/// Asserts `closest_fast` and `any_fast` agree bit for bit with the sequential
+/// Möller–Trumbore loop; returns its result.
+fn check_fast(block: &Triangle4, ray: &Ray) -> Option<(usize, Hit)> {
+    let want = sequential_fast(block, ray);
+    let got = block.closest_fast(ray);
+    assert_eq!(
+        bits(got),
+        bits(want),
+        "closest_fast differs from the scalar loop\nray {ray:?}\nblock {block:?}\ngot {got:?}\nwant {want:?}"
+    );
+    assert_eq!(
+        block.any_fast(ray),
+        want.is_some(),
+        "any_fast differs from the scalar loop\nray {ray:?}\nblock {block:?}"
+    );
+    want
 }
 
 /// The bits of a result: lane, t, u, v, point, normal.
@@ -47,8 +82,10 @@ fn bits(r: Option<(usize, Hit)>) -> Option<(usize, [u32; 9])> {
     })
 }
 
-/// Asserts `closest` and `any` agree bit for bit with the sequential loop; returns its result.
+/// Asserts `closest` and `any` agree bit for bit with the sequential loop, and the
+/// Möller–Trumbore side with its own ([`check_fast`]); returns the watertight result.
 fn check(block: &Triangle4, ray: &Ray) -> Option<(usize, Hit)> {
+    check_fast(block, ray);
     let pre = WatertightRay::new(ray);
     let want = sequential(block, &pre, ray);
     let got = block.closest(&pre, ray);
@@ -162,6 +199,8 @@ struct Counts {
     non_finite_lanes: usize,
     partial_blocks: usize,
     perms: [usize; 6],
+    /// Cases the Möller–Trumbore loop hits.
+    fast_hits: usize,
 }
 
 /// One seeded random block and ray, checked; returns what it exercised.
@@ -232,6 +271,7 @@ fn random_case(r: &mut Pcg64Mcg, counts: &mut Counts) {
     };
     let ray = Ray::segment(origin, dir, t_min, t_max);
     let hit = check(&block, &ray);
+    counts.fast_hits += sequential_fast(&block, &ray).is_some() as usize;
 
     counts.cases += 1;
     counts.hits += hit.is_some() as usize;
@@ -273,6 +313,7 @@ fn random_nasty_blocks_match_the_scalar_loop_bit_for_bit() {
     // Not vacuous: hits, the scalar f64 fallback (through-vertex lanes, and hits decided
     // there), non-finite and unused lanes, and every axis permutation were all exercised.
     assert!(counts.hits > 30_000, "{counts:?}");
+    assert!(counts.fast_hits > 25_000, "{counts:?}");
     assert!(counts.through_vertex_lanes > 50_000, "{counts:?}");
     assert!(counts.through_vertex_hits > 5_000, "{counts:?}");
     assert!(counts.non_finite_lanes > 20_000, "{counts:?}");

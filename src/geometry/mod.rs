@@ -13,6 +13,7 @@ mod ray;
 mod sphere;
 mod triangle;
 mod triangle4;
+mod triangle4_fast;
 
 pub use hit::Hit;
 pub use offset::{offset_along_normal, offset_ray_origin};
