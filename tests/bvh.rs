@@ -1035,7 +1035,61 @@ fn assert_blocks_agree<const W: usize, const N: usize>(
         Ok(occluded),
         "{ray:?}"
     );
+    assert_fast_blocks_agree(tris, bvh, blocks, stack, ray);
     occluded
+}
+
+/// The Möller–Trumbore block queries (`closest_triangle_fast_with`,
+/// `occluded_triangles_fast_with`, checked and validated) against brute force with
+/// `ray_triangle_fast`, to the bit.
+fn assert_fast_blocks_agree<const W: usize, const N: usize>(
+    tris: &[[Vec3; 3]],
+    bvh: WideBvh<'_, W>,
+    blocks: &[Triangle4],
+    stack: &mut WideStack<N>,
+    ray: &Ray,
+) {
+    let mut want: Option<(u32, Hit)> = None;
+    let mut r = *ray;
+    for (id, &[a, b, c]) in tris.iter().enumerate() {
+        if let Some(h) = whitted::ray_triangle_fast(&r, a, b, c) {
+            r.t_max = h.t;
+            want = Some((id as u32, h));
+        }
+    }
+    let got = bvh.closest_triangle_fast_with(stack, ray, blocks).unwrap();
+    let valid = bvh.validated(tris.len()).unwrap();
+    assert_eq!(
+        valid.closest_triangle_fast_with(stack, ray, blocks),
+        Ok(got),
+        "{ray:?}"
+    );
+    match (got, want) {
+        (None, None) => {}
+        (Some((gi, gh)), Some((wi, wh))) => {
+            assert_eq!(gh.t.to_bits(), wh.t.to_bits(), "t: {gi} vs {wi}, {ray:?}");
+            let [a, b, c] = tris[gi as usize];
+            assert_eq!(
+                Some(gh),
+                whitted::ray_triangle_fast(ray, a, b, c),
+                "{ray:?}"
+            );
+        }
+        (g, w) => panic!("fast blocks {g:?} vs brute force {w:?} for {ray:?}"),
+    }
+    let occluded = tris
+        .iter()
+        .any(|&[a, b, c]| whitted::ray_triangle_fast(ray, a, b, c).is_some());
+    assert_eq!(
+        bvh.occluded_triangles_fast_with(stack, ray, blocks),
+        Ok(occluded),
+        "{ray:?}"
+    );
+    assert_eq!(
+        valid.occluded_triangles_fast_with(stack, ray, blocks),
+        Ok(occluded),
+        "{ray:?}"
+    );
 }
 
 #[test]

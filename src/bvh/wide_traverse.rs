@@ -1048,6 +1048,117 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             })
         }
     }
+
+    /// [`Bvh4::closest_triangle_with`] with the Möller–Trumbore test
+    /// ([`Triangle4::closest_fast`]), the fast side of
+    /// [`TriangleTest`](crate::TriangleTest): no per-ray set-up and a cheaper block test, but
+    /// not watertight. The same hit, to the bit, as [`Bvh4::closest_hit`] with
+    /// [`ray_triangle_fast`](crate::ray_triangle_fast) over the same triangles; the same
+    /// leaf rules as `closest_triangle_with`.
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh8, BuildQuality, Bvh8Stack}, Ray, Vec3};
+    /// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]];
+    /// let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
+    /// let blocks = owned.triangle_blocks(&tris);
+    /// let ray = Ray::new(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z);
+    /// let hit = owned.as_bvh8().closest_triangle_fast_with(&mut Bvh8Stack::new(), &ray, &blocks);
+    /// assert_eq!(hit.unwrap().map(|(id, h)| (id, h.t)), Some((0, 2.0)));
+    /// ```
+    #[inline]
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+    pub fn closest_triangle_fast_with<const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        // SAFETY: not trusted: every index is checked.
+        unsafe { self.closest_triangle_fast_in::<false, N>(stack, ray, blocks) }
+    }
+
+    /// [`Bvh4::closest_triangle_fast_with`], trusting the tree's structure if `TRUSTED`.
+    ///
+    /// # Safety
+    /// [`WideBvh::closest_triangle_in`]'s.
+    #[inline(always)]
+    pub(crate) unsafe fn closest_triangle_fast_in<const TRUSTED: bool, const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        if !ray.is_valid() {
+            return Ok(None);
+        }
+        let mut best: Option<(u32, Hit)> = None;
+        let mut probe = *ray;
+        // SAFETY: the caller's contract; the ray is valid.
+        unsafe {
+            self.walk_valid::<true, TRUSTED, N, _>(stack, ray, |first, count, t_max| {
+                for block in Self::leaf_blocks(first, count, blocks)? {
+                    probe.t_max = *t_max;
+                    if let Some((lane, hit)) = block.closest_fast_valid(&probe) {
+                        *t_max = hit.t;
+                        best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
+                    }
+                }
+                Ok(false)
+            })
+        }?;
+        Ok(best)
+    }
+
+    /// [`Bvh4::occluded_triangles_with`] with the Möller–Trumbore test
+    /// ([`Triangle4::any_fast`]): the same answer as [`Bvh4::any_hit`] with
+    /// [`ray_triangle_fast`](crate::ray_triangle_fast), with early out.
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality, Bvh4Stack}, Ray, Vec3};
+    /// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]];
+    /// let owned = build_bvh4(&tris, &[], BuildQuality::Medium);
+    /// let blocks = owned.triangle_blocks(&tris);
+    /// let (bvh, mut stack) = (owned.as_bvh4(), Bvh4Stack::new());
+    /// let o = Vec3::new(0.25, 0.25, 0.0);
+    /// let long = Ray::segment(o, -Vec3::Z, 0.0, 3.0);
+    /// assert_eq!(bvh.occluded_triangles_fast_with(&mut stack, &long, &blocks), Ok(true));
+    /// let short = Ray::segment(o, -Vec3::Z, 0.0, 1.5);
+    /// assert_eq!(bvh.occluded_triangles_fast_with(&mut stack, &short, &blocks), Ok(false));
+    /// ```
+    #[inline]
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+    pub fn occluded_triangles_fast_with<const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<bool, BvhError> {
+        // SAFETY: not trusted: every index is checked.
+        unsafe { self.occluded_triangles_fast_in::<false, N>(stack, ray, blocks) }
+    }
+
+    /// [`Bvh4::occluded_triangles_fast_with`], trusting the tree's structure if `TRUSTED`.
+    ///
+    /// # Safety
+    /// [`WideBvh::closest_triangle_in`]'s.
+    #[inline(always)]
+    pub(crate) unsafe fn occluded_triangles_fast_in<const TRUSTED: bool, const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<bool, BvhError> {
+        if !ray.is_valid() {
+            return Ok(false);
+        }
+        // SAFETY: the caller's contract; the ray is valid.
+        unsafe {
+            self.walk_valid::<false, TRUSTED, N, _>(stack, ray, |first, count, _| {
+                let leaf = Self::leaf_blocks(first, count, blocks)?;
+                Ok(leaf.iter().any(|b| b.any_fast_valid(ray)))
+            })
+        }
+    }
 }
 
 #[cfg(test)]
@@ -1111,6 +1222,23 @@ mod tests {
             valid8.occluded_triangles_with(&mut stack8, &ray, &blocks),
             Ok(true)
         );
+        // The Möller–Trumbore block queries, 4- and 8-wide, checked and validated.
+        for hit in [
+            bvh.closest_triangle_fast_with(&mut stack, &ray, &blocks),
+            valid.closest_triangle_fast_with(&mut stack, &ray, &blocks),
+            bvh8.closest_triangle_fast_with(&mut stack8, &ray, &blocks),
+            valid8.closest_triangle_fast_with(&mut stack8, &ray, &blocks),
+        ] {
+            assert_eq!(hit.map(|h| h.map(|(id, h)| (id, h.t))), Ok(Some((7, 2.0))));
+        }
+        for occluded in [
+            bvh.occluded_triangles_fast_with(&mut stack, &ray, &blocks),
+            valid.occluded_triangles_fast_with(&mut stack, &ray, &blocks),
+            bvh8.occluded_triangles_fast_with(&mut stack8, &ray, &blocks),
+            valid8.occluded_triangles_fast_with(&mut stack8, &ray, &blocks),
+        ] {
+            assert_eq!(occluded, Ok(true));
+        }
     }
 
     /// The deferred closest hit equals the exact one (every candidate finished) and brute

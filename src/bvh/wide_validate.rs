@@ -307,4 +307,61 @@ impl<'a, const W: usize> ValidWideBvh<'a, W> {
                 .occluded_triangles_in::<true, N>(stack, ray, blocks)
         }
     }
+
+    /// [`WideBvh::closest_triangle_fast_with`] (Möller–Trumbore) without the checks
+    /// validation has made; `N` must be at least [`wide_stack_size`]`(W)`.
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh8, BuildQuality, Bvh8Stack}, Ray, Vec3};
+    /// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]];
+    /// let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
+    /// let blocks = owned.triangle_blocks(&tris);
+    /// let valid = owned.as_bvh8().validated(1).unwrap();
+    /// let ray = Ray::new(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z);
+    /// let hit = valid.closest_triangle_fast_with(&mut Bvh8Stack::new(), &ray, &blocks);
+    /// assert_eq!(hit.unwrap().map(|(id, h)| (id, h.t)), Some((0, 2.0)));
+    /// ```
+    #[inline]
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+    pub fn closest_triangle_fast_with<const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        const { assert!(N >= wide_stack_size(W)) };
+        // SAFETY: as in `closest_triangle_with`.
+        unsafe {
+            self.bvh
+                .closest_triangle_fast_in::<true, N>(stack, ray, blocks)
+        }
+    }
+
+    /// [`WideBvh::occluded_triangles_fast_with`] (Möller–Trumbore) without the checks
+    /// validation has made; `N` must be at least [`wide_stack_size`]`(W)`.
+    ///
+    /// ```
+    /// use whitted::{bvh::{build_bvh4, BuildQuality, Bvh4Stack}, Ray, Vec3};
+    /// let tris = [[Vec3::new(0.0, 0.0, -2.0), Vec3::new(1.0, 0.0, -2.0), Vec3::new(0.0, 1.0, -2.0)]];
+    /// let owned = build_bvh4(&tris, &[], BuildQuality::Medium);
+    /// let blocks = owned.triangle_blocks(&tris);
+    /// let valid = owned.as_bvh4().validated(1).unwrap();
+    /// let ray = Ray::segment(Vec3::new(0.25, 0.25, 0.0), -Vec3::Z, 0.0, 3.0);
+    /// assert_eq!(valid.occluded_triangles_fast_with(&mut Bvh4Stack::new(), &ray, &blocks), Ok(true));
+    /// ```
+    #[inline]
+    #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
+    pub fn occluded_triangles_fast_with<const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<bool, BvhError> {
+        const { assert!(N >= wide_stack_size(W)) };
+        // SAFETY: as in `closest_triangle_with`.
+        unsafe {
+            self.bvh
+                .occluded_triangles_fast_in::<true, N>(stack, ray, blocks)
+        }
+    }
 }
