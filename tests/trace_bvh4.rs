@@ -263,7 +263,8 @@ fn triangle_room_with_glass_and_mirror_is_the_same() {
     // Triangles only, watertight: the block queries (closest_triangle, and the block-skipping
     // walk of the attenuated shadows).
     assert_same("room", compare(s.clone(), &camera, &opts), [true; 4]);
-    // Möller–Trumbore: slot by slot through the 4-wide tree.
+    // Möller–Trumbore: its block queries (closest_triangle_fast_with), slot by slot in the
+    // attenuated shadows.
     let mt = TraceOptions {
         triangle_test: TriangleTest::MollerTrumbore,
         ..opts

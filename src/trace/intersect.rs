@@ -129,6 +129,16 @@ fn block_tested(s: &Scene<'_>, opts: &TraceOptions) -> bool {
     !s.triangles.is_empty() && opts.triangle_test == TriangleTest::Watertight
 }
 
+/// True when a scene of triangles alone is tested in blocks with Möller–Trumbore
+/// ([`Triangle4::closest_fast`](crate::Triangle4::closest_fast)); beside spheres, those
+/// triangles are tested slot by slot.
+#[inline(always)]
+fn fast_block_tested(s: &Scene<'_>, opts: &TraceOptions) -> bool {
+    !s.triangles.is_empty()
+        && s.spheres.is_empty()
+        && opts.triangle_test == TriangleTest::MollerTrumbore
+}
+
 /// Slot `id` against `probe` (whose `t_max` becomes the nearest hit so far): the closest-hit
 /// walks' per-primitive step ([`closest_step`](crate::bvh::closest_step)) on the scene's primitives.
 #[inline(always)]
@@ -143,8 +153,10 @@ fn closest_slot(
 }
 
 /// The nearest BVH primitive along `ray` through the wide BVH: triangles four at a time
-/// with the watertight test, spheres (and Möller–Trumbore triangles) one slot at a time. A
-/// scene of triangles alone takes the block query without looking at the slots.
+/// with the watertight test, spheres (and Möller–Trumbore triangles beside spheres) one slot
+/// at a time. A scene of triangles alone takes the block query of its triangle test without
+/// looking at the slots (`closest_triangle_with`, or `closest_triangle_fast_with`, whose
+/// answer is the slot-by-slot one to the bit).
 fn closest4<const W: usize, const N: usize>(
     s: &Scene<'_>,
     b4: &SceneWideBvh<'_, W>,
@@ -154,6 +166,11 @@ fn closest4<const W: usize, const N: usize>(
 ) -> Result<Option<(u32, Hit)>, BvhError> {
     if block_tested(s, opts) && s.spheres.is_empty() {
         return b4.bvh.closest_triangle_with(stack, ray, b4.triangle_blocks);
+    }
+    if fast_block_tested(s, opts) {
+        return b4
+            .bvh
+            .closest_triangle_fast_with(stack, ray, b4.triangle_blocks);
     }
     let prims = Primitives::new(s, opts, ray);
     let mut best: Option<(u32, Hit)> = None;
@@ -202,6 +219,11 @@ fn occluded4<const W: usize, const N: usize>(
         return b4
             .bvh
             .occluded_triangles_with(stack, ray, b4.triangle_blocks);
+    }
+    if fast_block_tested(s, opts) {
+        return b4
+            .bvh
+            .occluded_triangles_fast_with(stack, ray, b4.triangle_blocks);
     }
     let prims = Primitives::new(s, opts, ray);
     b4.bvh.walk::<true, N, _>(stack, ray, |first, count, _| {
