@@ -25,7 +25,8 @@ impl Nearest {
 
 /// One traversal: nearest hits for a batch of rays, and occlusion for a batch of segments.
 pub trait Contender: Sync {
-    /// The JSON name (`whitted`, `obvhs-bvh2`, `obvhs-cwbvh`, `embree3`).
+    /// The JSON name (`whitted`, `obvhs-bvh2`, `obvhs-cwbvh`, `embree3`, and the variants
+    /// `whitted-mt`, `whitted-bvh4`, `whitted-bvh2`, `embree3-robust`).
     fn name(&self) -> &'static str;
     /// `out[i]` = nearest hit of `rays[i]` on `(t_min, t_max)`. `coherent` says the batch is
     /// camera rays (Embree takes it as a hint).
@@ -41,25 +42,34 @@ pub trait Contender: Sync {
 /// `whitted-bvh4`, the trace's wide path), converted once from obvhs's `Bvh2` and validated
 /// once (the queries of a [`ValidWideBvh`] skip the per-node checks), with its
 /// triangles in `Triangle4` blocks, four watertight tests at a time (`closest_triangle`,
-/// `occluded_triangles`).
+/// `occluded_triangles`), or four Möller–Trumbore tests when `fast` (`whitted-mt`, 8-wide:
+/// `closest_triangle_fast_with`, `occluded_triangles_fast_with`).
 pub struct WhittedWide<'a, const W: usize> {
     pub bvh: ValidWideBvh<'a, W>,
     pub blocks: &'a [Triangle4],
+    pub fast: bool,
 }
 
 impl<const W: usize> Contender for WhittedWide<'_, W> {
     fn name(&self) -> &'static str {
-        if W == 8 {
-            "whitted"
-        } else {
-            "whitted-bvh4"
+        match (W, self.fast) {
+            (8, false) => "whitted",
+            (8, true) => "whitted-mt",
+            (_, false) => "whitted-bvh4",
+            (_, true) => "whitted-bvh4-mt",
         }
     }
 
     fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {
         let mut stack = Bvh8Stack::new();
         for (ray, o) in rays.iter().zip(out) {
-            *o = match self.bvh.closest_triangle_with(&mut stack, ray, self.blocks) {
+            let hit = if self.fast {
+                self.bvh
+                    .closest_triangle_fast_with(&mut stack, ray, self.blocks)
+            } else {
+                self.bvh.closest_triangle_with(&mut stack, ray, self.blocks)
+            };
+            *o = match hit {
                 Ok(Some((prim, h))) => Nearest { prim, t: h.t },
                 _ => Nearest::MISS,
             };
@@ -69,10 +79,14 @@ impl<const W: usize> Contender for WhittedWide<'_, W> {
     fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
         let mut stack = Bvh8Stack::new();
         for (ray, o) in rays.iter().zip(out) {
-            *o = self
-                .bvh
-                .occluded_triangles_with(&mut stack, ray, self.blocks)
-                .unwrap_or(false);
+            let hit = if self.fast {
+                self.bvh
+                    .occluded_triangles_fast_with(&mut stack, ray, self.blocks)
+            } else {
+                self.bvh
+                    .occluded_triangles_with(&mut stack, ray, self.blocks)
+            };
+            *o = hit.unwrap_or(false);
         }
     }
 }

@@ -292,6 +292,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
             .validated(triangles.len())
             .expect("the wide conversion is valid"),
         blocks: &blocks,
+        fast: false,
     };
     let bvh4_bytes = owned4.memory_bytes();
     let (owned8, blocks8, build8) = build_wide(&triangles, build_bvh8);
@@ -301,6 +302,12 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
             .validated(triangles.len())
             .expect("the wide conversion is valid"),
         blocks: &blocks8,
+        fast: false,
+    };
+    // The same tree and blocks, Möller–Trumbore triangles (the fast side of TriangleTest).
+    let whitted8_mt = WhittedWide {
+        fast: true,
+        ..whitted8
     };
     let whitted = Whitted { bvh, tris };
     let obvhs2 = ObvhsBvh2 {
@@ -322,6 +329,11 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         "| whitted | whitted Bvh8 ({} nodes, {:.0} % of block lanes used) from obvhs PLOC medium_build with leaves <= 4, Triangle4 blocks (copies of the vertices, with their normals) | {:.1} | {:.1} |",
         owned8.nodes.len(),
         100.0 * owned8.lane_fill(),
+        build8.as_secs_f64() * 1e3,
+        per_tri(owned8.memory_bytes())
+    );
+    println!(
+        "| whitted-mt | whitted's Bvh8 and Triangle4 blocks, Möller–Trumbore tests (closest_triangle_fast_with) | {:.1} | {:.1} |",
         build8.as_secs_f64() * 1e3,
         per_tri(owned8.memory_bytes())
     );
@@ -364,7 +376,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         per_tri(embree_robust.commit_bytes)
     );
 
-    let mut contenders: Vec<&dyn Contender> = vec![&whitted8, &whitted4];
+    let mut contenders: Vec<&dyn Contender> = vec![&whitted8, &whitted8_mt, &whitted4];
     if args.with_bvh2 {
         contenders.push(&whitted);
     }
