@@ -6,7 +6,7 @@
 //! When a deliberate change alters results, print the new digest with
 //! `WHITTED_PRINT_DIGEST=1 cargo test --test determinism -- --nocapture` and update `GOLDEN`
 //! (`GOLDEN_WIDE` for the 4-wide BVH and the 4-lane triangle test, `GOLDEN_WIDE8` for the
-//! 8-wide BVH).
+//! 8-wide BVH, `GOLDEN_FAST` and `GOLDEN_FAST8` for their Möller–Trumbore side).
 
 mod common;
 
@@ -139,7 +139,7 @@ const GOLDEN_WIDE8: u64 = 0xc0c7_8739_aeed_a34e;
 /// `Triangle4::closest` / `any` on random blocks (extreme values included) and the 4-wide
 /// BVH's block queries over a random soup: the SIMD paths (SSE2, AVX encodings, NEON, scalar)
 /// must give the same bits everywhere, like the scalar kernel above.
-fn wide_digest() -> (u64, u64, u64) {
+fn wide_digest(fast: bool) -> (u64, u64, u64) {
     let mut d = Digest(FnvHasher::default(), 0);
     let mut r = common::rng(0x5eed_0004);
     for i in 0..20_000 {
@@ -159,14 +159,19 @@ fn wide_digest() -> (u64, u64, u64) {
         let ray = Ray::new(o, (a + b + c) / 3.0 + common::unit(&mut r) * 0.1 - o);
         let block = Triangle4::new(&tris);
         let pre = WatertightRay::new(&ray);
-        match block.closest(&pre, &ray) {
+        let (closest, any) = if fast {
+            (block.closest_fast(&ray), block.any_fast(&ray))
+        } else {
+            (block.closest(&pre, &ray), block.any(&pre, &ray))
+        };
+        match closest {
             None => d.0.write_u8(0),
             Some((lane, h)) => {
                 d.0.write_u8(1 + lane as u8);
                 d.hit(Some(h));
             }
         }
-        d.0.write_u8(block.any(&pre, &ray) as u8);
+        d.0.write_u8(any as u8);
     }
     let soup: Vec<[Vec3; 3]> = (0..3000)
         .map(|_| {
@@ -181,7 +186,7 @@ fn wide_digest() -> (u64, u64, u64) {
     let owned = whitted::bvh::build_bvh4(&soup, &[], whitted::bvh::BuildQuality::Medium);
     let blocks = owned.triangle_blocks(&soup);
     let mut stack = whitted::bvh::Bvh4Stack::new();
-    block_queries(&mut d, owned.as_bvh4(), &blocks, &mut stack, &mut r);
+    block_queries(&mut d, owned.as_bvh4(), &blocks, &mut stack, &mut r, fast);
     // The 8-wide BVH of the same soup, on rays of their own: its digest joins the words.
     let owned = whitted::bvh::build_bvh8(&soup, &[], whitted::bvh::BuildQuality::Medium);
     let blocks = owned.triangle_blocks(&soup);
@@ -193,17 +198,20 @@ fn wide_digest() -> (u64, u64, u64) {
         &blocks,
         &mut stack,
         &mut common::rng(0x5eed_0008),
+        fast,
     );
     (d.0.finish(), d.1 + d8.1, d8.0.finish())
 }
 
-/// 20k closest-triangle and occlusion queries through a wide BVH over `blocks`.
+/// 20k closest-triangle and occlusion queries through a wide BVH over `blocks`, watertight or
+/// (`fast`) Möller–Trumbore.
 fn block_queries<const W: usize, const N: usize>(
     d: &mut Digest,
     bvh: whitted::bvh::WideBvh<'_, W>,
     blocks: &[Triangle4],
     stack: &mut whitted::bvh::WideStack<N>,
     r: &mut common::Rng,
+    fast: bool,
 ) {
     // The validated BVH's unchecked queries must give the same answers (not hashed again).
     let valid = bvh.validated(usize::MAX).unwrap();
@@ -211,10 +219,25 @@ fn block_queries<const W: usize, const N: usize>(
         let o = common::unit(r) * 5.0;
         let ray = Ray::new(o, common::unit(r) * 2.0 - o);
         let seg = Ray::segment(ray.origin, ray.dir, 0.0, 2.0);
-        let closest = bvh.closest_triangle_with(stack, &ray, blocks);
-        let occluded = bvh.occluded_triangles_with(stack, &seg, blocks);
-        assert_eq!(valid.closest_triangle_with(stack, &ray, blocks), closest);
-        assert_eq!(valid.occluded_triangles_with(stack, &seg, blocks), occluded);
+        let (closest, occluded) = if fast {
+            let closest = bvh.closest_triangle_fast_with(stack, &ray, blocks);
+            let occluded = bvh.occluded_triangles_fast_with(stack, &seg, blocks);
+            assert_eq!(
+                valid.closest_triangle_fast_with(stack, &ray, blocks),
+                closest
+            );
+            assert_eq!(
+                valid.occluded_triangles_fast_with(stack, &seg, blocks),
+                occluded
+            );
+            (closest, occluded)
+        } else {
+            let closest = bvh.closest_triangle_with(stack, &ray, blocks);
+            let occluded = bvh.occluded_triangles_with(stack, &seg, blocks);
+            assert_eq!(valid.closest_triangle_with(stack, &ray, blocks), closest);
+            assert_eq!(valid.occluded_triangles_with(stack, &seg, blocks), occluded);
+            (closest, occluded)
+        };
         match closest {
             Ok(Some((id, h))) => {
                 d.0.write_u32(id);
@@ -229,7 +252,7 @@ fn block_queries<const W: usize, const N: usize>(
 
 #[test]
 fn golden_wide_digest_is_stable() {
-    let (got, words, got8) = wide_digest();
+    let (got, words, got8) = wide_digest(false);
     if std::env::var_os("WHITTED_PRINT_DIGEST").is_some() {
         println!("wide digest = {got:#018x}, 8-wide {got8:#018x}, over {words} words");
     }
@@ -241,5 +264,28 @@ fn golden_wide_digest_is_stable() {
     assert_eq!(
         got8, GOLDEN_WIDE8,
         "8-wide digest {got8:#018x} differs from GOLDEN_WIDE8 {GOLDEN_WIDE8:#018x}"
+    );
+}
+
+/// The digest of [`wide_digest`] on the Möller–Trumbore side: `Triangle4::closest_fast`,
+/// `any_fast` and the 4-wide `*_fast_with` block queries.
+const GOLDEN_FAST: u64 = 0xb5a8_c17e_919a_aebd;
+/// The digest of [`wide_digest`]'s 8-wide Möller–Trumbore block queries.
+const GOLDEN_FAST8: u64 = 0x523e_999b_18b7_ff2a;
+
+#[test]
+fn golden_fast_digest_is_stable() {
+    let (got, words, got8) = wide_digest(true);
+    if std::env::var_os("WHITTED_PRINT_DIGEST").is_some() {
+        println!("fast digest = {got:#018x}, 8-wide {got8:#018x}, over {words} words");
+    }
+    assert!(words > 200_000, "the input set shrank: {words} words");
+    assert_eq!(
+        got, GOLDEN_FAST,
+        "fast digest {got:#018x} differs from GOLDEN_FAST {GOLDEN_FAST:#018x}"
+    );
+    assert_eq!(
+        got8, GOLDEN_FAST8,
+        "8-wide fast digest {got8:#018x} differs from GOLDEN_FAST8 {GOLDEN_FAST8:#018x}"
     );
 }
