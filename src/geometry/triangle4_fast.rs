@@ -10,8 +10,8 @@ use glam::{BVec4A, Vec3, Vec4};
 /// [`ray_triangle_fast`](crate::ray_triangle_fast) before its interval test, and their
 /// `t, u, v`.
 struct FastLanes {
-    /// Used lanes with finite vertices, `det` non-zero and finite, `0 <= u <= 1`, `v >= 0`
-    /// and `u + v <= 1`.
+    /// Used lanes with `det` non-zero and finite (so with finite vertices), `0 <= u <= 1`,
+    /// `v >= 0` and `u + v <= 1`.
     candidates: u32,
     t: [f32; 4],
     u: [f32; 4],
@@ -46,12 +46,6 @@ fn sub([ax, ay, az]: [Vec4; 3], [bx, by, bz]: [Vec4; 3]) -> [Vec4; 3] {
 #[inline(always)]
 fn splat(v: Vec3) -> [Vec4; 3] {
     [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)]
-}
-
-/// The lanes whose three coordinates are finite.
-#[inline(always)]
-fn finite3([x, y, z]: [Vec4; 3]) -> BVec4A {
-    x.is_finite_mask() & y.is_finite_mask() & z.is_finite_mask()
 }
 
 impl Triangle4 {
@@ -174,7 +168,13 @@ impl Triangle4 {
             i3 != u32::MAX,
         );
         let (a, b, c) = (rows(&self.a), rows(&self.b), rows(&self.c));
-        let finite = finite3(a) & finite3(b) & finite3(c);
+        // The scalar test's `a, b, c` finite is not tested here: a lane with a non-finite
+        // coordinate always fails `det` finite. Such a coordinate makes some component of
+        // `e1` or `e2` non-finite (NaN, or an infinity). If `e2_k` is, the two components of
+        // `p = d x e2` that multiply it are non-finite whatever `d` is (`0 * inf` is NaN), and
+        // `det = e1 . p` sums products with them, which are non-finite whatever `e1` is. If
+        // only `e1_k` is, `det` has the term `e1_k * p_k`, non-finite whatever `p_k` is. A
+        // sum with a non-finite term is non-finite.
         let d = splat(ray.dir);
         let e1 = sub(b, a);
         let e2 = sub(c, a);
@@ -188,7 +188,7 @@ impl Triangle4 {
         let q = cross(s, e1);
         let v = dot(d, q) * inv;
         let v_ok = v.cmpge(Vec4::ZERO) & (u + v).cmple(Vec4::ONE);
-        let candidates = (used & finite & det_ok & u_ok & v_ok).bitmask();
+        let candidates = (used & det_ok & u_ok & v_ok).bitmask();
         if candidates == 0 {
             return None;
         }
