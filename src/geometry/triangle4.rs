@@ -426,14 +426,7 @@ impl Triangle4 {
             eu.abs().min(ev.abs()).min(ew.abs()).cmpge(min_pos) & det.abs().cmplt(Vec4::INFINITY);
         let neg_u = eu.is_negative_bitmask();
         let mixed = (neg_u ^ ev.is_negative_bitmask()) | (neg_u ^ ew.is_negative_bitmask());
-        let [i0, i1, i2, i3] = self.ids;
-        let used = BVec4A::new(
-            i0 != u32::MAX,
-            i1 != u32::MAX,
-            i2 != u32::MAX,
-            i3 != u32::MAX,
-        )
-        .bitmask();
+        let used = self.used_lanes().bitmask();
         // The used lanes that are not certain misses; most blocks have none.
         let open = used & !(n3.bitmask() & mixed);
         if open == 0 {
@@ -456,6 +449,18 @@ impl Triangle4 {
             ew,
             rcp,
         })
+    }
+
+    /// The lanes whose id is not [`EMPTY_SLOT`](crate::bvh::EMPTY_SLOT).
+    #[inline(always)]
+    pub(crate) fn used_lanes(&self) -> BVec4A {
+        let [i0, i1, i2, i3] = self.ids;
+        BVec4A::new(
+            i0 != u32::MAX,
+            i1 != u32::MAX,
+            i2 != u32::MAX,
+            i3 != u32::MAX,
+        )
     }
 
     /// Bitmasks (bit = lane) of the lanes that [`Self::closest`] ends on the fast path and of

@@ -4,7 +4,7 @@
 use super::ray::in_interval;
 use super::triangle::{hit_is_finite, triangle_hit_with_normal};
 use crate::{Hit, Ray, Triangle4};
-use glam::{BVec4A, Vec3, Vec4};
+use glam::{Vec3, Vec4};
 
 /// The four lanes' Möller–Trumbore quantities: which lanes pass every test of
 /// [`ray_triangle_fast`](crate::ray_triangle_fast) before its interval test, and their
@@ -160,13 +160,7 @@ impl Triangle4 {
     /// `None` when no used lane is a candidate.
     #[inline(always)]
     fn fast_lanes(&self, ray: &Ray) -> Option<FastLanes> {
-        let [i0, i1, i2, i3] = self.ids;
-        let used = BVec4A::new(
-            i0 != u32::MAX,
-            i1 != u32::MAX,
-            i2 != u32::MAX,
-            i3 != u32::MAX,
-        );
+        let used = self.used_lanes();
         let (a, b, c) = (rows(&self.a), rows(&self.b), rows(&self.c));
         // The scalar test's `a, b, c` finite is not tested here: a lane with a non-finite
         // coordinate always fails `det` finite. Such a coordinate makes some component of
