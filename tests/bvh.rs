@@ -987,8 +987,68 @@ fn assert_blockers_visited_once<const W: usize>(
     assert_eq!(seen, want, "{W}-wide: every blocker visited once: {ray:?}");
 }
 
+/// A scalar ray/triangle test: `ray_triangle` (watertight) or `ray_triangle_fast`.
+type TriangleFn = fn(&Ray, Vec3, Vec3, Vec3) -> Option<Hit>;
+
+/// The nearest hit of `ray` among `tris` by brute force with `test`, `t_max` shrinking to each
+/// hit; and whether any triangle lies on the ray's segment.
+fn brute_force(tris: &[[Vec3; 3]], ray: &Ray, test: TriangleFn) -> (Option<(u32, Hit)>, bool) {
+    let mut want: Option<(u32, Hit)> = None;
+    let mut r = *ray;
+    for (id, &[a, b, c]) in tris.iter().enumerate() {
+        if let Some(h) = test(&r, a, b, c) {
+            r.t_max = h.t;
+            want = Some((id as u32, h));
+        }
+    }
+    let occluded = tris.iter().any(|&[a, b, c]| test(ray, a, b, c).is_some());
+    (want, occluded)
+}
+
+/// Asserts a block query's nearest hit equals brute force's: the same `t` to the bit, and
+/// the very hit `test` gives for the triangle it names (on ties, another triangle than brute
+/// force's may be named).
+fn assert_nearest(
+    got: Option<(u32, Hit)>,
+    want: Option<(u32, Hit)>,
+    tris: &[[Vec3; 3]],
+    ray: &Ray,
+    test: TriangleFn,
+) {
+    match (got, want) {
+        (None, None) => {}
+        (Some((gi, gh)), Some((wi, wh))) => {
+            assert_eq!(gh.t.to_bits(), wh.t.to_bits(), "t: {gi} vs {wi}, {ray:?}");
+            let [a, b, c] = tris[gi as usize];
+            assert_eq!(Some(gh), test(ray, a, b, c), "{ray:?}");
+        }
+        (g, w) => panic!("blocks {g:?} vs brute force {w:?} for {ray:?}"),
+    }
+}
+
+/// One triangle test's block queries along `ray`, checked and validated (`closest`: their
+/// nearest hits, `occluded`: their occlusion answers), against brute force with `test`;
+/// returns whether the ray's segment is occluded.
+fn assert_side(
+    tris: &[[Vec3; 3]],
+    ray: &Ray,
+    test: TriangleFn,
+    closest: [Result<Option<(u32, Hit)>, BvhError>; 2],
+    occluded: [Result<bool, BvhError>; 2],
+) -> bool {
+    let (want, occludes) = brute_force(tris, ray, test);
+    let [got, valid] = closest;
+    // The validated BVH's unchecked queries: the same answers, to the bit.
+    assert_eq!(valid, got, "{ray:?}");
+    assert_nearest(got.unwrap(), want, tris, ray, test);
+    assert_eq!(occluded, [Ok(occludes); 2], "{ray:?}");
+    occludes
+}
+
 /// `closest_triangle` / `occluded_triangles` over `Triangle4` blocks must equal brute force
-/// with the crate's watertight `ray_triangle`, to the bit (t, u, v, point, normal).
+/// with the crate's watertight `ray_triangle`, to the bit (t, u, v, point, normal), checked
+/// and validated; and their Möller–Trumbore side (`*_fast_with`) brute force with
+/// `ray_triangle_fast`. Returns whether the ray's segment is occluded (watertight).
 fn assert_blocks_agree<const W: usize, const N: usize>(
     tris: &[[Vec3; 3]],
     bvh: WideBvh<'_, W>,
@@ -996,100 +1056,33 @@ fn assert_blocks_agree<const W: usize, const N: usize>(
     stack: &mut WideStack<N>,
     ray: &Ray,
 ) -> bool {
-    let mut want: Option<(u32, Hit)> = None;
-    let mut r = *ray;
-    for (id, &[a, b, c]) in tris.iter().enumerate() {
-        if let Some(h) = whitted::ray_triangle(&r, a, b, c) {
-            r.t_max = h.t;
-            want = Some((id as u32, h));
-        }
-    }
-    let got = bvh.closest_triangle_with(stack, ray, blocks).unwrap();
-    // The validated BVH's unchecked queries: the same answers, to the bit.
     let valid = bvh.validated(tris.len()).unwrap();
-    assert_eq!(
-        valid.closest_triangle_with(stack, ray, blocks),
-        Ok(got),
-        "{ray:?}"
+    assert_side(
+        tris,
+        ray,
+        whitted::ray_triangle_fast,
+        [
+            bvh.closest_triangle_fast_with(stack, ray, blocks),
+            valid.closest_triangle_fast_with(stack, ray, blocks),
+        ],
+        [
+            bvh.occluded_triangles_fast_with(stack, ray, blocks),
+            valid.occluded_triangles_fast_with(stack, ray, blocks),
+        ],
     );
-    assert_eq!(
-        valid.occluded_triangles_with(stack, ray, blocks),
-        bvh.occluded_triangles_with(stack, ray, blocks),
-        "{ray:?}"
-    );
-    match (got, want) {
-        (None, None) => {}
-        (Some((gi, gh)), Some((wi, wh))) => {
-            assert_eq!(gh.t.to_bits(), wh.t.to_bits(), "t: {gi} vs {wi}, {ray:?}");
-            let [a, b, c] = tris[gi as usize];
-            // Same bits as the scalar test of the triangle it names (ties: another triangle).
-            assert_eq!(Some(gh), whitted::ray_triangle(ray, a, b, c), "{ray:?}");
-        }
-        (g, w) => panic!("blocks {g:?} vs brute force {w:?} for {ray:?}"),
-    }
-    let occluded = tris
-        .iter()
-        .any(|&[a, b, c]| whitted::ray_triangle(ray, a, b, c).is_some());
-    assert_eq!(
-        bvh.occluded_triangles_with(stack, ray, blocks),
-        Ok(occluded),
-        "{ray:?}"
-    );
-    assert_fast_blocks_agree(tris, bvh, blocks, stack, ray);
-    occluded
-}
-
-/// The Möller–Trumbore block queries (`closest_triangle_fast_with`,
-/// `occluded_triangles_fast_with`, checked and validated) against brute force with
-/// `ray_triangle_fast`, to the bit.
-fn assert_fast_blocks_agree<const W: usize, const N: usize>(
-    tris: &[[Vec3; 3]],
-    bvh: WideBvh<'_, W>,
-    blocks: &[Triangle4],
-    stack: &mut WideStack<N>,
-    ray: &Ray,
-) {
-    let mut want: Option<(u32, Hit)> = None;
-    let mut r = *ray;
-    for (id, &[a, b, c]) in tris.iter().enumerate() {
-        if let Some(h) = whitted::ray_triangle_fast(&r, a, b, c) {
-            r.t_max = h.t;
-            want = Some((id as u32, h));
-        }
-    }
-    let got = bvh.closest_triangle_fast_with(stack, ray, blocks).unwrap();
-    let valid = bvh.validated(tris.len()).unwrap();
-    assert_eq!(
-        valid.closest_triangle_fast_with(stack, ray, blocks),
-        Ok(got),
-        "{ray:?}"
-    );
-    match (got, want) {
-        (None, None) => {}
-        (Some((gi, gh)), Some((wi, wh))) => {
-            assert_eq!(gh.t.to_bits(), wh.t.to_bits(), "t: {gi} vs {wi}, {ray:?}");
-            let [a, b, c] = tris[gi as usize];
-            assert_eq!(
-                Some(gh),
-                whitted::ray_triangle_fast(ray, a, b, c),
-                "{ray:?}"
-            );
-        }
-        (g, w) => panic!("fast blocks {g:?} vs brute force {w:?} for {ray:?}"),
-    }
-    let occluded = tris
-        .iter()
-        .any(|&[a, b, c]| whitted::ray_triangle_fast(ray, a, b, c).is_some());
-    assert_eq!(
-        bvh.occluded_triangles_fast_with(stack, ray, blocks),
-        Ok(occluded),
-        "{ray:?}"
-    );
-    assert_eq!(
-        valid.occluded_triangles_fast_with(stack, ray, blocks),
-        Ok(occluded),
-        "{ray:?}"
-    );
+    assert_side(
+        tris,
+        ray,
+        whitted::ray_triangle,
+        [
+            bvh.closest_triangle_with(stack, ray, blocks),
+            valid.closest_triangle_with(stack, ray, blocks),
+        ],
+        [
+            bvh.occluded_triangles_with(stack, ray, blocks),
+            valid.occluded_triangles_with(stack, ray, blocks),
+        ],
+    )
 }
 
 #[test]
