@@ -963,19 +963,74 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
         let pre = WatertightRay::new(ray);
+        if !pre.valid {
+            return Ok(None);
+        }
+        // SAFETY: not trusted: every index is checked.
+        unsafe {
+            self.closest_in_blocks::<false, N>(stack, ray, blocks, |block, probe| {
+                block.closest(&pre, probe)
+            })
+        }
+    }
+
+    /// The nearest triangle of `blocks` along a valid `ray`, each block of a leaf reached
+    /// tested by `closest(block, probe)` (its nearest lane and hit on `probe`'s segment, whose
+    /// `t_max` is the nearest hit so far): the walk of the block queries that finish every
+    /// candidate ([`WideBvh::closest_triangle_exact`], [`Bvh4::closest_triangle_fast_with`]).
+    ///
+    /// # Safety
+    /// [`WideBvh::walk_valid`]'s.
+    #[inline(always)]
+    unsafe fn closest_in_blocks<const TRUSTED: bool, const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+        mut closest: impl FnMut(&Triangle4, &Ray) -> Option<(usize, Hit)>,
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
         let mut best: Option<(u32, Hit)> = None;
         let mut probe = *ray;
-        self.walk::<true, N, _>(stack, ray, |first, count, t_max| {
-            for block in Self::leaf_blocks(first, count, blocks)? {
-                probe.t_max = *t_max;
-                if let Some((lane, hit)) = block.closest(&pre, &probe) {
-                    *t_max = hit.t;
-                    best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
+        // SAFETY: the caller's contract.
+        unsafe {
+            self.walk_valid::<true, TRUSTED, N, _>(stack, ray, |first, count, t_max| {
+                for block in Self::leaf_blocks(first, count, blocks)? {
+                    probe.t_max = *t_max;
+                    if let Some((lane, hit)) = closest(block, &probe) {
+                        *t_max = hit.t;
+                        best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
+                    }
                 }
-            }
-            Ok(false)
-        })?;
+                Ok(false)
+            })
+        }?;
         Ok(best)
+    }
+
+    /// True if `any(block)` holds for some block of a leaf that a valid `ray` reaches: the
+    /// walk of the occlusion block queries ([`Bvh4::occluded_triangles_with`],
+    /// [`Bvh4::occluded_triangles_fast_with`]), in child order, stopping at the first.
+    ///
+    /// # Safety
+    /// [`WideBvh::walk_valid`]'s.
+    #[inline(always)]
+    unsafe fn any_in_blocks<const TRUSTED: bool, const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+        any: impl Fn(&Triangle4) -> bool,
+    ) -> Result<bool, BvhError> {
+        // SAFETY: the caller's contract.
+        unsafe {
+            self.walk_valid::<false, TRUSTED, N, _>(stack, ray, |first, count, _| {
+                let leaf = Self::leaf_blocks(first, count, blocks)?;
+                // A closure, not `&any`: passing the reference cost 3 % more instructions on
+                // the bench's shadow rays (callgrind), the closure none.
+                #[allow(clippy::redundant_closure)]
+                Ok(leaf.iter().any(|b| any(b)))
+            })
+        }
     }
 
     /// True if a triangle stored in `blocks` (laid out as for [`Bvh4::closest_triangle`])
@@ -1041,12 +1096,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             return Ok(false);
         }
         // SAFETY: the caller's contract; `pre.valid` is `ray.is_valid()`.
-        unsafe {
-            self.walk_valid::<false, TRUSTED, N, _>(stack, ray, |first, count, _| {
-                let leaf = Self::leaf_blocks(first, count, blocks)?;
-                Ok(leaf.iter().any(|b| b.any(&pre, ray)))
-            })
-        }
+        unsafe { self.any_in_blocks::<TRUSTED, N>(stack, ray, blocks, |b| b.any(&pre, ray)) }
     }
 
     /// [`Bvh4::closest_triangle_with`] with the Möller–Trumbore test
@@ -1091,22 +1141,12 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         if !ray.is_valid() {
             return Ok(None);
         }
-        let mut best: Option<(u32, Hit)> = None;
-        let mut probe = *ray;
         // SAFETY: the caller's contract; the ray is valid.
         unsafe {
-            self.walk_valid::<true, TRUSTED, N, _>(stack, ray, |first, count, t_max| {
-                for block in Self::leaf_blocks(first, count, blocks)? {
-                    probe.t_max = *t_max;
-                    if let Some((lane, hit)) = block.closest_fast_valid(&probe) {
-                        *t_max = hit.t;
-                        best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
-                    }
-                }
-                Ok(false)
+            self.closest_in_blocks::<TRUSTED, N>(stack, ray, blocks, |block, probe| {
+                block.closest_fast_valid(probe)
             })
-        }?;
-        Ok(best)
+        }
     }
 
     /// [`Bvh4::occluded_triangles_with`] with the Möller–Trumbore test
@@ -1152,12 +1192,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             return Ok(false);
         }
         // SAFETY: the caller's contract; the ray is valid.
-        unsafe {
-            self.walk_valid::<false, TRUSTED, N, _>(stack, ray, |first, count, _| {
-                let leaf = Self::leaf_blocks(first, count, blocks)?;
-                Ok(leaf.iter().any(|b| b.any_fast_valid(ray)))
-            })
-        }
+        unsafe { self.any_in_blocks::<TRUSTED, N>(stack, ray, blocks, |b| b.any_fast_valid(ray)) }
     }
 }
 
