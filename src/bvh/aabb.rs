@@ -58,11 +58,18 @@ pub fn inv_dir(dir: Vec3) -> Vec3 {
 /// sign), so with `t_min >= 0` such a box is behind the segment and culled rightly.
 #[inline(always)]
 pub(super) fn far_reciprocal(inv: Vec3, t_min: f32) -> (Vec3, bool) {
-    if t_min >= 0.0 {
-        (inv * SLAB_FAR_SCALE, false)
-    } else {
+    if pads_products(t_min) {
         (inv, true)
+    } else {
+        (inv * SLAB_FAR_SCALE, false)
     }
+}
+
+/// True if a segment from `t_min` pads its far distances after the product (`t_min < 0` or
+/// NaN), false if through the reciprocal ([`far_reciprocal`]).
+#[inline(always)]
+pub(super) fn pads_products(t_min: f32) -> bool {
+    t_min.is_nan() || t_min < 0.0
 }
 
 /// Conservative ray/box slab test (Kay & Kajiya 1986 slabs; Ize 2013 robust far bound).

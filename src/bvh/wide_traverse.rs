@@ -1,7 +1,7 @@
 //! Traversal of whitted's wide BVHs: the per-ray slab test over `W / 4` lane groups, the
 //! front-to-back walk with its fixed stack, and the triangle-block queries.
 
-use super::aabb::{far_reciprocal, inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
+use super::aabb::{far_reciprocal, inv_dir, pads_products, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::lanes::avx::{Avx, F8};
 use super::lanes::{Lanes, F4};
@@ -222,16 +222,16 @@ impl<L: Lanes, const W: usize> SlabRay<L, W> {
     /// A `W`-wide node is tested as `W / L::LANES` independent groups of lanes (`W` must be a
     /// multiple of 4, at most 32, checked at compile time, and of `L::LANES`, which
     /// [`SlabRay8`] checks).
+    ///
+    /// `PAD = false` is for a ray made with `pad_products` false (`t_min >= 0`), which then
+    /// skips its test per node: the test is the same, one branch shorter.
     #[inline(always)]
-    fn test_groups(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
+    fn test_groups<const PAD: bool>(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
         const { assert!(W % 4 == 0 && W > 0 && W <= 32) };
         let mut mask = 0u32;
         let mut t_entry = [0.0f32; W];
-        let t_start = if self.pad_products {
-            f32::INFINITY
-        } else {
-            t_far
-        };
+        let pad_products = PAD && self.pad_products;
+        let t_start = if pad_products { f32::INFINITY } else { t_far };
         for group in 0..W / L::LANES {
             let start = L::LANES * group;
             let mut t0 = self.t_min;
@@ -257,7 +257,7 @@ impl<L: Lanes, const W: usize> SlabRay<L, W> {
                 t0 = near.max_or_b(t0);
                 t1 = far.min_or_b(t1);
             }
-            if self.pad_products {
+            if pad_products {
                 t1 = t1
                     .times(t1.splat_as(SLAB_FAR_SCALE))
                     .max_or_b(t1.times(t1.splat_as(SLAB_FAR_SCALE_NEG)))
@@ -282,7 +282,7 @@ pub(crate) trait SlabTest<const W: usize>: Copy {
 impl<const W: usize> SlabTest<W> for SlabRay4<W> {
     #[inline(always)]
     fn test(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
-        self.test_groups(node, t_far)
+        self.test_groups::<true>(node, t_far)
     }
 }
 
@@ -300,12 +300,28 @@ pub(crate) struct SlabRay8<const W: usize> {
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 impl<const W: usize> SlabRay8<W> {
+    /// The 8-lane test of `ray`, which must be one that [`SlabRay8::takes`]. It skips the
+    /// per-node test of the rare case it does not take (`t_min < 0`, which pads every far
+    /// distance after its product: the four-lane walk does it, with the same bits).
     #[inline(always)]
     pub(crate) fn new(avx: Avx, ray: &Ray) -> Self {
+        let wide = SlabRay::with(ray, |x| F8::splat(avx, x));
+        debug_assert!(
+            !wide.pad_products,
+            "SlabRay8 is for segments from t_min >= 0"
+        );
         Self {
-            wide: SlabRay::with(ray, |x| F8::splat(avx, x)),
+            wide,
             quad: SlabRay4::new(ray),
         }
+    }
+
+    /// True if the 8-lane test can take `ray`: its segment starts at `t_min >= 0` (once
+    /// widened), so its far distances are padded through the reciprocal
+    /// ([`far_reciprocal`]), never after the product.
+    #[inline(always)]
+    pub(crate) fn takes(ray: &Ray) -> bool {
+        !pads_products(widen_min(ray.t_min))
     }
 }
 
@@ -316,9 +332,9 @@ impl<const W: usize> SlabTest<W> for SlabRay8<W> {
     #[inline(always)]
     fn test(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
         if W % 8 != 0 {
-            return self.quad.test_groups(node, t_far);
+            return self.quad.test_groups::<true>(node, t_far);
         }
-        self.wide.test_groups(node, t_far)
+        self.wide.test_groups::<false>(node, t_far)
     }
 }
 
@@ -480,8 +496,9 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// tested against the shrunk segment).
     ///
     /// On x86 CPUs with AVX2 (detected at run time, once), a walk over nodes whose width is a
-    /// multiple of 8 runs a build of the walk, `on_leaf` included, compiled for AVX2, with the
-    /// 8-lane slab test ([`SlabRay8`]); elsewhere it runs the four-lane slab test
+    /// multiple of 8 of a ray whose segment starts at `t_min >= 0` runs a build of the walk,
+    /// `on_leaf` included, compiled for AVX2, with the 8-lane slab test ([`SlabRay8`]);
+    /// elsewhere it runs the four-lane slab test
     /// ([`SlabRay4`]: SSE2, NEON or scalar). Both make the same IEEE operations per lane, so
     /// the same decisions to the bit.
     #[inline(always)]
@@ -526,7 +543,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         on_leaf: F,
     ) -> Result<bool, BvhError> {
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        if W % 8 == 0 {
+        if W % 8 == 0 && SlabRay8::<W>::takes(ray) {
             if let Some(avx) = Avx::detect() {
                 // SAFETY: `detect` found AVX2 on this CPU; the rest is the caller's contract.
                 return unsafe {
@@ -1383,7 +1400,7 @@ mod tests {
     #[test]
     fn slab_ray4_matches_ray_aabb_bit_for_bit() {
         let mut pick = special_values(0x9e37_79b9_7f4a_7c15u64);
-        let (mut compared, mut hits) = (0, 0);
+        let (mut compared, mut hits, mut wide) = (0, 0, 0u32);
         for _ in 0..100_000 {
             let v = |p: &mut dyn FnMut() -> f32| Vec3::new(p(), p(), p());
             let (origin, dir) = (v(&mut pick), v(&mut pick));
@@ -1407,8 +1424,10 @@ mod tests {
             // The 4-wide node holds the first four boxes: the same lanes, the same bits.
             assert_eq!(mask4, mask & 0xf);
             // The AVX test of the 8-wide node: the same lanes, the same bits.
+            // (The 8-lane test takes the segments from t_min >= 0, the four-lane walk the rest.)
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            if let Some(avx) = Avx::detect() {
+            if let Some(avx) = Avx::detect().filter(|_| SlabRay8::<8>::takes(&ray)) {
+                wide += 1;
                 let (mask8, t8) = SlabRay8::new(avx, &ray).test(&node8, far_bound(t_max));
                 assert_eq!(mask8, mask);
                 assert_eq!(t8.map(f32::to_bits), t0.map(f32::to_bits));
@@ -1439,6 +1458,7 @@ mod tests {
             }
         }
         assert!(compared > 80_000 && hits > 2_000, "{compared} {hits}");
+        assert!(wide == 0 || wide > 2_000, "{wide} rays for the 8-lane test");
     }
 
     /// The same on boxes the ray leaves within a few ulps of entering them, where the
@@ -1446,7 +1466,7 @@ mod tests {
     #[test]
     fn slab_ray4_matches_ray_aabb_on_grazing_boxes() {
         let mut case = grazing_cases(0x51ed_2701_b3a4_c9e5u64);
-        let (mut hits, mut misses) = (0, 0);
+        let (mut hits, mut misses, mut wide) = (0, 0, 0u32);
         for _ in 0..20_000 {
             let mut node = Bvh8Node::EMPTY;
             // One ray per node, the grazing box made for it in lane 0, seven others.
@@ -1459,7 +1479,8 @@ mod tests {
             }
             let (mask, t0) = SlabRay4::new(&ray).test(&node, far_bound(ray.t_max));
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            if let Some(avx) = Avx::detect() {
+            if let Some(avx) = Avx::detect().filter(|_| SlabRay8::<8>::takes(&ray)) {
+                wide += 1;
                 let (mask8, t8) = SlabRay8::new(avx, &ray).test(&node, far_bound(ray.t_max));
                 assert_eq!((mask8, t8.map(f32::to_bits)), (mask, t0.map(f32::to_bits)));
             }
@@ -1481,6 +1502,7 @@ mod tests {
             misses += expected.is_none() as u32;
         }
         assert!(hits > 5_000 && misses > 5_000, "{hits} {misses}");
+        assert!(wide == 0 || wide > 5_000, "{wide} rays for the 8-lane test");
     }
 
     /// A leaf visit: first slot, slot count, and the bits of `t_max` at the visit.
