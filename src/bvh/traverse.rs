@@ -293,9 +293,17 @@ pub(super) fn widen_min(t: f32) -> f32 {
 /// The far bound of the box tests for the current nearest hit `t_max`: widened by
 /// [`PRUNE_MARGIN`], then padded like a slab distance (the `t_max` that
 /// [`ray_aabb`](crate::bvh::ray_aabb) pads, computed once per change instead of per box).
+///
+/// For `t_max >= 0` (every query's after a hit, and every ray's whose segment is not
+/// reversed) that is `t_max · (1 + PRUNE_MARGIN) · SLAB_FAR_SCALE`, both selects decided: the
+/// same bits (`±0` stays `±0` either way), fewer instructions on the walks' hot paths.
 #[inline(always)]
 pub(super) fn far_bound(t_max: f32) -> f32 {
-    pad_far(widen_max(t_max))
+    if t_max >= 0.0 {
+        t_max * (1.0 + PRUNE_MARGIN) * SLAB_FAR_SCALE
+    } else {
+        pad_far(widen_max(t_max))
+    }
 }
 
 /// The per-ray part of [`ray_aabb`](crate::bvh::ray_aabb), laid out for 4-lane arithmetic

@@ -64,7 +64,7 @@ pub struct WideNode<const W: usize> {
 
 /// A row of [`WideNode::rows`] (`0..8`) as the byte offset of its first lane in a
 /// `WideNode<W>`, for [`WideNode::row_at`].
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct RowOffset<const W: usize>(usize);
 
 impl<const W: usize> RowOffset<W> {

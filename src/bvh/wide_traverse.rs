@@ -179,16 +179,109 @@ impl<const W: usize> SlabRay4<W> {
     }
 }
 
-impl<L: Lanes, const W: usize> SlabRay<L, W> {
-    /// The test for `ray`, its lanes made by `splat`.
+/// The per-ray scalars of a [`SlabRay`]: `1 / d`, the entry and exit rows, the widened
+/// `t_min`, the far planes' reciprocal and whether far distances are padded after the product.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SlabScalars<const W: usize> {
+    inv: glam::Vec3,
+    entry: [RowOffset<W>; 3],
+    exit: [RowOffset<W>; 3],
+    t_min: f32,
+    inv_far: glam::Vec3,
+    pad_products: bool,
+}
+
+impl<const W: usize> SlabScalars<W> {
+    /// The scalars of any valid `ray`.
     #[inline(always)]
-    fn with(ray: &Ray, splat: impl Fn(f32) -> L) -> Self {
+    fn new(ray: &Ray) -> Self {
         let inv = inv_dir(ray.dir);
-        let o = ray.origin;
         let (entry, exit) = planes(inv);
         let (entry, exit) = (entry.map(RowOffset::new), exit.map(RowOffset::new));
         let t_min = widen_min(ray.t_min);
         let (inv_far, pad_products) = far_reciprocal(inv, t_min);
+        Self {
+            inv,
+            entry,
+            exit,
+            t_min,
+            inv_far,
+            pad_products,
+        }
+    }
+
+    /// [`SlabScalars::new`] for a ray that [`SlabRay8::takes`] (`t_min >= 0` once widened):
+    /// the same values to the bit (test `slab_scalars_ahead_are_the_general_ones`), with
+    /// fewer instructions: the rows from a table by octant, and no selects on the signs of
+    /// `t_min` (`widen_min` of `t >= 0` is `t · (1 − PRUNE_MARGIN)`: for `±0` both give `±0`).
+    #[inline(always)]
+    fn ahead(ray: &Ray) -> Self {
+        let inv = inv_dir(ray.dir);
+        let sign = |x: f32| usize::from(x.is_sign_negative());
+        let octant = sign(inv.x) | sign(inv.y) << 1 | sign(inv.z) << 2;
+        let (entry, exit) = OctantRows::<W>::TABLE
+            .get(octant)
+            .copied()
+            .unwrap_or(OctantRows::<W>::TABLE[0]);
+        Self {
+            inv,
+            entry,
+            exit,
+            t_min: ray.t_min * (1.0 - crate::bvh::PRUNE_MARGIN),
+            inv_far: inv * SLAB_FAR_SCALE,
+            pad_products: false,
+        }
+    }
+}
+
+/// The entry and exit rows of [`planes`] for each ray octant (bit `a` set when `1 / d` has
+/// its sign bit set on axis `a`), as byte offsets in a node of width `W`.
+struct OctantRows<const W: usize>;
+
+impl<const W: usize> OctantRows<W> {
+    #[allow(clippy::type_complexity)]
+    const TABLE: [([RowOffset<W>; 3], [RowOffset<W>; 3]); 8] = {
+        let mut table = [([RowOffset::new(0); 3], [RowOffset::new(0); 3]); 8];
+        let mut octant = 0;
+        while octant < 8 {
+            let (nx, ny, nz) = (3 * (octant & 1), 3 * ((octant >> 1) & 1), 3 * (octant >> 2));
+            table[octant] = (
+                [
+                    RowOffset::new(nx),
+                    RowOffset::new(1 + ny),
+                    RowOffset::new(2 + nz),
+                ],
+                [
+                    RowOffset::new(3 - nx),
+                    RowOffset::new(4 - ny),
+                    RowOffset::new(5 - nz),
+                ],
+            );
+            octant += 1;
+        }
+        table
+    };
+}
+
+impl<L: Lanes, const W: usize> SlabRay<L, W> {
+    /// The test for `ray`, its lanes made by `splat`.
+    #[inline(always)]
+    fn with(ray: &Ray, splat: impl Fn(f32) -> L) -> Self {
+        Self::from_scalars(ray, SlabScalars::new(ray), splat)
+    }
+
+    /// The test for `ray` from its scalars `s` ([`SlabScalars`]), its lanes made by `splat`.
+    #[inline(always)]
+    fn from_scalars(ray: &Ray, s: SlabScalars<W>, splat: impl Fn(f32) -> L) -> Self {
+        let SlabScalars {
+            inv,
+            entry,
+            exit,
+            t_min,
+            inv_far,
+            pad_products,
+        } = s;
+        let o = ray.origin;
         Self {
             origin: [splat(o.x), splat(o.y), splat(o.z)],
             inv: [splat(inv.x), splat(inv.y), splat(inv.z)],
@@ -305,7 +398,7 @@ impl<const W: usize> SlabRay8<W> {
     /// distance after its product: the four-lane walk does it, with the same bits).
     #[inline(always)]
     pub(crate) fn new(avx: Avx, ray: &Ray) -> Self {
-        let wide = SlabRay::with(ray, |x| F8::splat(avx, x));
+        let wide = SlabRay::from_scalars(ray, SlabScalars::ahead(ray), |x| F8::splat(avx, x));
         debug_assert!(
             !wide.pad_products,
             "SlabRay8 is for segments from t_min >= 0"
@@ -1392,6 +1485,59 @@ mod tests {
             );
             assert_eq!((done, &seen), (Ok(false), &want), "subset {subset:#b}");
         }
+    }
+
+    /// `SlabScalars::ahead`, the set-up of the 8-lane walk, equals the general set-up to the
+    /// bit on every ray it takes (all eight octants, ±0 components and `t_min`, random bit
+    /// patterns), and `far_bound` its two-select definition on every `f32` class.
+    #[test]
+    fn slab_scalars_ahead_are_the_general_ones() {
+        use crate::bvh::aabb::pad_far;
+        let mut pick = special_values(0x2545_f491_4f6c_dd1du64);
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut bits = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            f32::from_bits((state >> 32) as u32)
+        };
+        let (mut taken, mut octants) = (0u32, [0u32; 8]);
+        for i in 0..200_000 {
+            let mut any = |k: u32| if (i + k) % 2 == 0 { pick() } else { bits() };
+            let t = any(0);
+            assert_eq!(
+                far_bound(t).to_bits(),
+                pad_far(widen_max(t)).to_bits(),
+                "far_bound({t:e})"
+            );
+            let v = |a: &mut dyn FnMut(u32) -> f32| Vec3::new(a(1), a(2), a(3));
+            let (origin, dir) = (v(&mut any), v(&mut any));
+            // `t_min >= 0`, `-0.0` kept.
+            let t_min = any(4);
+            let t_min = if t_min < 0.0 { -t_min } else { t_min };
+            let ray = Ray::segment(origin, dir, t_min, any(5));
+            if !ray.is_valid() || !SlabRay8::<8>::takes(&ray) {
+                continue;
+            }
+            let (general, ahead) = (SlabScalars::<8>::new(&ray), SlabScalars::<8>::ahead(&ray));
+            assert_eq!(general.t_min.to_bits(), ahead.t_min.to_bits(), "{ray:?}");
+            assert_eq!(
+                general.inv.to_array().map(f32::to_bits),
+                ahead.inv.to_array().map(f32::to_bits)
+            );
+            assert_eq!(
+                general.inv_far.to_array().map(f32::to_bits),
+                ahead.inv_far.to_array().map(f32::to_bits)
+            );
+            assert_eq!((general.entry, general.exit), (ahead.entry, ahead.exit));
+            taken += 1;
+            let sign = |x: f32| usize::from(x.is_sign_negative());
+            octants[sign(general.inv.x) | sign(general.inv.y) << 1 | sign(general.inv.z) << 2] += 1;
+        }
+        assert!(
+            taken > 20_000 && octants.iter().all(|&n| n > 1_000),
+            "{taken} {octants:?}"
+        );
     }
 
     /// Each lane of the 4- and 8-wide box tests decides as `ray_aabb` does and returns its
