@@ -584,9 +584,11 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// The walk behind [`Bvh4::visit_leaves_with`], whose `on_leaf` may fail: its error ends
     /// the walk and is returned (a leaf whose range is malformed, say). `ORDERED == false`
     /// (occlusion queries, which stop at any blocker and never shrink `t_max`) skips sorting
-    /// the children by entry distance and visits them in child order; it does not drop pending
-    /// children when `on_leaf` shrinks `t_max` either (the boxes of their children are still
-    /// tested against the shrunk segment).
+    /// the children by entry distance: of a node's hit children it visits the first (lowest
+    /// index), then the others from the highest index down, depth first, keeping one stack
+    /// entry per node for them (the node and a mask of the children left); it does not drop
+    /// pending children when `on_leaf` shrinks `t_max` either (the boxes of their children
+    /// are still tested against the shrunk segment).
     ///
     /// On x86 CPUs with AVX2 (detected at run time, once), a walk over nodes whose width is a
     /// multiple of 8 of a ray whose segment starts at `t_min >= 0` runs a build of the walk,
@@ -741,6 +743,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                     t_far = far_bound(t_max);
                 }
             } else {
+                let index = child;
                 let node = if TRUSTED {
                     // SAFETY: `child` is the root (`nodes` is not empty) or an inner child of
                     // a node, reached because the valid ray entered its box, which no valid
@@ -785,16 +788,18 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                         continue;
                     }
                     if !ORDERED {
-                        // Occlusion: no order needed; descend into the first, push the rest.
-                        let mut more = rest;
-                        while more != 0 {
-                            // SAFETY (here and below): if trusted, a validated tree's depth bound
-                            // keeps `len < wide_stack_size(W) <= N` (see `wide_stack_size`).
-                            *unsafe { slot::<TRUSTED, N>(stack, len) }? =
-                                at(more.trailing_zeros() as usize);
-                            more &= more - 1;
-                            len += 1;
-                        }
+                        // Occlusion: no order needed; descend into the first and push the rest
+                        // as one entry, this node and the mask of its children still to visit
+                        // (the pop takes them highest index first, as single entries pushed
+                        // in index order would pop).
+                        // SAFETY (here and below): if trusted, a validated tree's depth bound
+                        // keeps `len < wide_stack_size(W) <= N` (see `wide_stack_size`).
+                        *unsafe { slot::<TRUSTED, N>(stack, len) }? = Pending {
+                            child: index,
+                            count: rest,
+                            t_entry: f32::NEG_INFINITY,
+                        };
+                        len += 1;
                         let p = at(first);
                         (child, count) = (p.child, p.count);
                         continue;
@@ -853,6 +858,41 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                     continue;
                 }
             }
+            if !ORDERED {
+                // Take the highest pending child of the node on top, and drop the entry once
+                // it has none left.
+                loop {
+                    let Some(top) = len.checked_sub(1) else {
+                        return Ok(false);
+                    };
+                    let Some(p) = stack.get_mut(top) else {
+                        return Ok(false);
+                    };
+                    let (index, mask) = (p.child, p.count);
+                    let Some(i) = mask.checked_ilog2() else {
+                        len = top; // never pushed: an entry always has a child left
+                        continue;
+                    };
+                    let rest = mask & !(1 << i);
+                    p.count = rest;
+                    if rest == 0 {
+                        len = top;
+                    }
+                    let node = if TRUSTED {
+                        // SAFETY: `index` is a node this walk has visited (fetched above).
+                        unsafe { self.nodes.get_unchecked(index as usize) }
+                    } else {
+                        self.nodes
+                            .get(index as usize)
+                            .ok_or(BvhError::ChildOutOfRange)?
+                    };
+                    let i = i as usize;
+                    child = node.child.get(i).copied().unwrap_or(EMPTY_CHILD);
+                    count = node.count.get(i).copied().unwrap_or(0);
+                    break;
+                }
+                continue;
+            }
             // Pop the nearest pending child still in front of the (possibly shrunk) t_max.
             loop {
                 let Some(new_len) = len.checked_sub(1) else {
@@ -862,7 +902,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 let Some(p) = stack.get(len) else {
                     return Ok(false);
                 };
-                if !ORDERED || p.t_entry <= t_far {
+                if p.t_entry <= t_far {
                     (child, count) = (p.child, p.count);
                     break;
                 }
@@ -1119,7 +1159,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
 
     /// True if `any(block)` holds for some block of a leaf that a valid `ray` reaches: the
     /// walk of the occlusion block queries ([`Bvh4::occluded_triangles_with`],
-    /// [`Bvh4::occluded_triangles_fast_with`]), in child order, stopping at the first.
+    /// [`Bvh4::occluded_triangles_fast_with`]), in the occlusion walk's order
+    /// ([`WideBvh::walk`]), stopping at the first.
     ///
     /// # Safety
     /// [`WideBvh::walk_valid`]'s.
@@ -1692,17 +1733,12 @@ mod tests {
         (visited, ended)
     }
 
-    /// On a CPU with AVX2, walks over an 8-wide BVH run the AVX2 build; they visit the same
-    /// leaves in the same order under the same `t_max`, and end the same way, as the
-    /// four-lane walk over the same tree, for closest-hit and occlusion walks, on rays from
-    /// everywhere (inside the mesh, far away, axis-aligned with signed zeros, bounded).
-    #[cfg(all(feature = "obvhs", any(target_arch = "x86", target_arch = "x86_64")))]
-    #[test]
-    fn avx_walk_visits_what_the_four_lane_walk_visits() {
+    /// A soup of 3000 triangles in `[-10, 10]³` built into an 8-wide BVH, its blocks, and
+    /// 20 000 rays from everywhere (inside the soup, far away, axis-aligned with signed
+    /// zeros, bounded).
+    #[cfg(feature = "obvhs")]
+    fn soup_and_rays() -> (crate::bvh::OwnedBvh8, Vec<Triangle4>, Vec<Ray>) {
         use crate::bvh::{build_bvh8, BuildQuality};
-        if Avx::detect().is_none() {
-            return;
-        }
         let mut state = 0x853c_49e6_748f_ea9bu64;
         let mut unit = move || {
             state ^= state << 13;
@@ -1718,30 +1754,91 @@ mod tests {
         }
         let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
         let blocks = owned.triangle_blocks(&tris);
+        let rays = (0..20_000)
+            .map(|i| {
+                let o = Vec3::new(unit(), unit(), unit()) * 40.0 - 20.0;
+                let mut d = Vec3::new(unit(), unit(), unit()) - 0.5;
+                if i % 7 == 0 {
+                    d = Vec3::new(d.x, 0.0, -0.0); // axis-aligned, signed zeros
+                }
+                Ray::segment(o, d, 0.0, if i % 3 == 0 { 15.0 } else { f32::INFINITY })
+            })
+            .collect();
+        (owned, blocks, rays)
+    }
+
+    /// On a CPU with AVX2, walks over an 8-wide BVH run the AVX2 build; they visit the same
+    /// leaves in the same order under the same `t_max`, and end the same way, as the
+    /// four-lane walk over the same tree, for closest-hit and occlusion walks.
+    #[cfg(all(feature = "obvhs", any(target_arch = "x86", target_arch = "x86_64")))]
+    #[test]
+    fn avx_walk_visits_what_the_four_lane_walk_visits() {
+        if Avx::detect().is_none() {
+            return;
+        }
+        let (owned, blocks, rays) = soup_and_rays();
         let bvh = owned.as_bvh8();
         let (mut shrunk, mut blocked) = (0, 0);
-        for i in 0..20_000 {
-            let o = Vec3::new(unit(), unit(), unit()) * 40.0 - 20.0;
-            let mut d = Vec3::new(unit(), unit(), unit()) - 0.5;
-            if i % 7 == 0 {
-                d = Vec3::new(d.x, 0.0, -0.0); // axis-aligned, signed zeros
-            }
-            let ray = Ray::segment(o, d, 0.0, if i % 3 == 0 { 15.0 } else { f32::INFINITY });
-            let four = leaves_visited::<true>(&bvh, &ray, &blocks, true);
+        for ray in &rays {
+            let four = leaves_visited::<true>(&bvh, ray, &blocks, true);
             assert_eq!(
-                leaves_visited::<true>(&bvh, &ray, &blocks, false),
+                leaves_visited::<true>(&bvh, ray, &blocks, false),
                 four,
                 "{ray:?}"
             );
             shrunk += four.0.windows(2).any(|w| w[0].2 != w[1].2) as usize;
-            let four = leaves_visited::<false>(&bvh, &ray, &blocks, true);
+            let four = leaves_visited::<false>(&bvh, ray, &blocks, true);
             assert_eq!(
-                leaves_visited::<false>(&bvh, &ray, &blocks, false),
+                leaves_visited::<false>(&bvh, ray, &blocks, false),
                 four,
                 "{ray:?}"
             );
             blocked += (four.1 == Ok(true)) as usize;
         }
         assert!(shrunk > 1_000 && blocked > 3_000, "{shrunk} {blocked}");
+    }
+
+    /// Occlusion walks visit a node's hit children depth first, the first (lowest index) hit
+    /// child, then the others from the highest index down, in both builds of the walk: the
+    /// order of a recursive reference walk, up to the first blocker.
+    #[cfg(feature = "obvhs")]
+    #[test]
+    fn occlusion_walks_visit_the_first_hit_child_then_the_others_highest_first() {
+        fn reference(bvh: &Bvh8<'_>, ray: &Ray, node: u32, out: &mut Vec<(u32, u32)>) {
+            let n = &bvh.nodes[node as usize];
+            let (mask, _) = SlabRay4::<8>::new(ray).test(n, far_bound(ray.t_max));
+            if mask == 0 {
+                return;
+            }
+            let first = mask.trailing_zeros() as usize;
+            let rest = (0..8).rev().filter(|&i| i != first && mask >> i & 1 == 1);
+            for i in core::iter::once(first).chain(rest) {
+                match n.count[i] {
+                    0 => reference(bvh, ray, n.child[i], out),
+                    count => out.push((n.child[i], count)),
+                }
+            }
+        }
+        let (owned, blocks, rays) = soup_and_rays();
+        let bvh = owned.as_bvh8();
+        let (mut long, mut blocked) = (0, 0);
+        for ray in &rays {
+            let mut expected = Vec::new();
+            reference(&bvh, ray, 0, &mut expected);
+            for portable in [true, false] {
+                let (visited, ended) = leaves_visited::<false>(&bvh, ray, &blocks, portable);
+                let visited: Vec<_> = visited
+                    .iter()
+                    .map(|&(first, count, _)| (first, count))
+                    .collect();
+                match ended {
+                    Ok(true) => assert_eq!(visited[..], expected[..visited.len()], "{ray:?}"),
+                    _ => assert_eq!(visited, expected, "{ray:?}"),
+                }
+                blocked += (ended == Ok(true)) as usize;
+            }
+            long += (expected.len() > 3) as usize;
+        }
+        assert!(long > 2_000 && blocked > 6_000, "{long} {blocked}");
     }
 }
