@@ -431,6 +431,27 @@ impl<const W: usize> SlabTest<W> for SlabRay8<W> {
     }
 }
 
+/// The per-ray set-up of a walk's leaf visitor ([`WideBvh::walk_prepared`]), made after the
+/// root's box test; a walk goes on only if it is usable.
+pub(crate) trait Prepared {
+    /// False ends the walk with `Ok(false)` (for a [`WatertightRay`]: the ray is invalid).
+    fn usable(&self) -> bool;
+}
+
+impl Prepared for () {
+    #[inline(always)]
+    fn usable(&self) -> bool {
+        true
+    }
+}
+
+impl Prepared for WatertightRay {
+    #[inline(always)]
+    fn usable(&self) -> bool {
+        self.valid
+    }
+}
+
 /// Per axis, the node rows ([`WideNode::rows`]) of a ray's entry and exit planes: the box
 /// minimum and maximum, swapped where `1 / d` is negative (`-0.0` included, as `ray_aabb`).
 #[inline(always)]
@@ -614,9 +635,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         unsafe { self.walk_valid::<ORDERED, false, N, F>(stack, ray, on_leaf) }
     }
 
-    /// [`WideBvh::walk`] for a ray the caller has found valid ([`Ray::is_valid`]): the block
-    /// queries know it from their [`WatertightRay`] and do not test it twice. Untrusted, an
-    /// invalid ray here is not memory-unsafe (every index is still checked, the walk still
+    /// [`WideBvh::walk`] for a ray the caller has found valid ([`Ray::is_valid`]). Untrusted,
+    /// an invalid ray here is not memory-unsafe (every index is still checked, the walk still
     /// bounded), but which leaves it visits is unspecified.
     ///
     /// `TRUSTED` drops the checks that [`WideBvh::validate`] has made once for the whole tree
@@ -635,6 +655,43 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         &self,
         stack: &mut WideStack<N>,
         ray: &Ray,
+        mut on_leaf: F,
+    ) -> Result<bool, BvhError> {
+        // SAFETY: the caller's contract.
+        unsafe {
+            self.walk_prepared::<ORDERED, TRUSTED, N, (), _>(
+                stack,
+                ray,
+                || (),
+                |(), first, count, t_max| on_leaf(first, count, t_max),
+            )
+        }
+    }
+
+    /// [`WideBvh::walk_valid`] with a per-ray set-up of the leaf visitor: the value `p` of
+    /// `prepare()` goes to every `on_leaf(&p, ..)`; one that is not [`Prepared::usable`] ends
+    /// the walk with `Ok(false)`. In closest-hit walks (`ORDERED`) `prepare` runs after the
+    /// root's box test, and only if a child of the root was hit: the closest-hit block query
+    /// makes its [`WatertightRay`] there, which also says whether the ray is valid, so a ray
+    /// that misses every child of the root costs no watertight set-up (half of the bench's
+    /// bunny primary rays). Occlusion walks run it first.
+    ///
+    /// # Safety
+    /// If `TRUSTED`: `self` passed [`WideBvh::validate`], `ray` is valid whenever `prepare`
+    /// returns a usable value (the root's box test before it only reads the root), and `N` is at
+    /// least [`wide_stack_size`]`(W)`.
+    #[inline(always)]
+    unsafe fn walk_prepared<
+        const ORDERED: bool,
+        const TRUSTED: bool,
+        const N: usize,
+        P: Prepared,
+        F: FnMut(&P, u32, u32, &mut f32) -> Result<bool, BvhError>,
+    >(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        prepare: impl FnOnce() -> P,
         on_leaf: F,
     ) -> Result<bool, BvhError> {
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
@@ -642,13 +699,19 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             if let Some(avx) = Avx::detect() {
                 // SAFETY: `detect` found AVX2 on this CPU; the rest is the caller's contract.
                 return unsafe {
-                    self.walk_avx::<ORDERED, TRUSTED, N, F>(avx, stack, ray, on_leaf)
+                    self.walk_avx::<ORDERED, TRUSTED, N, P, F>(avx, stack, ray, prepare, on_leaf)
                 };
             }
         }
         // SAFETY: the caller's contract.
         unsafe {
-            self.walk_slab::<ORDERED, TRUSTED, N, _, F>(stack, ray, SlabRay4::new(ray), on_leaf)
+            self.walk_slab::<ORDERED, TRUSTED, N, _, P, F>(
+                stack,
+                ray,
+                SlabRay4::new(ray),
+                prepare,
+                on_leaf,
+            )
         }
     }
 
@@ -663,80 +726,116 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         &self,
         stack: &mut WideStack<N>,
         ray: &Ray,
-        on_leaf: F,
+        mut on_leaf: F,
     ) -> Result<bool, BvhError> {
         if !ray.is_valid() {
             return Ok(false);
         }
         // SAFETY: not trusted: every index is checked.
         unsafe {
-            self.walk_slab::<ORDERED, false, N, _, F>(stack, ray, SlabRay4::new(ray), on_leaf)
+            self.walk_slab::<ORDERED, false, N, _, (), _>(
+                stack,
+                ray,
+                SlabRay4::new(ray),
+                || (),
+                |(), first, count, t_max| on_leaf(first, count, t_max),
+            )
         }
     }
 
-    /// [`WideBvh::walk`] compiled for AVX2, with the 8-lane slab test.
+    /// [`WideBvh::walk_prepared`] compiled for AVX2, with the 8-lane slab test.
     ///
     /// # Safety
-    /// [`WideBvh::walk_valid`]'s.
+    /// [`WideBvh::walk_prepared`]'s.
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[target_feature(enable = "avx,avx2")]
     unsafe fn walk_avx<
         const ORDERED: bool,
         const TRUSTED: bool,
         const N: usize,
-        F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
+        P: Prepared,
+        F: FnMut(&P, u32, u32, &mut f32) -> Result<bool, BvhError>,
     >(
         &self,
         avx: Avx,
         stack: &mut WideStack<N>,
         ray: &Ray,
+        prepare: impl FnOnce() -> P,
         on_leaf: F,
     ) -> Result<bool, BvhError> {
         // SAFETY: the caller's contract.
         unsafe {
-            self.walk_slab::<ORDERED, TRUSTED, N, _, F>(
+            self.walk_slab::<ORDERED, TRUSTED, N, _, P, F>(
                 stack,
                 ray,
                 SlabRay8::new(avx, ray),
+                prepare,
                 on_leaf,
             )
         }
     }
 
-    /// [`WideBvh::walk`] with the slab test `slab` (made from `ray`, which the caller has
-    /// checked is valid).
+    /// [`WideBvh::walk_prepared`] with the slab test `slab` (made from `ray`).
     ///
     /// # Safety
-    /// [`WideBvh::walk_valid`]'s.
+    /// [`WideBvh::walk_prepared`]'s.
     #[inline(always)]
     unsafe fn walk_slab<
         const ORDERED: bool,
         const TRUSTED: bool,
         const N: usize,
         S: SlabTest<W>,
-        F: FnMut(u32, u32, &mut f32) -> Result<bool, BvhError>,
+        P: Prepared,
+        F: FnMut(&P, u32, u32, &mut f32) -> Result<bool, BvhError>,
     >(
         &self,
         stack: &mut WideStack<N>,
         ray: &Ray,
         slab: S,
+        prepare: impl FnOnce() -> P,
         mut on_leaf: F,
     ) -> Result<bool, BvhError> {
-        if self.nodes.is_empty() {
+        let Some(root) = self.nodes.first() else {
             return Ok(false);
-        }
+        };
         let stack = &mut stack.entries;
         let mut t_max = ray.t_max;
         // The padded far bound of the stack pops and the box tests.
         let mut t_far = far_bound(t_max);
         let mut len = 0usize;
         let mut budget = self.nodes.len();
-        // The root node itself has no box: its children are tested on the first visit.
-        let (mut child, mut count) = (0u32, 0u32);
+        // The root node itself has no box: its children are tested on its visit. Closest-hit
+        // walks visit it before the loop, so that `prepare` runs only for a ray that enters
+        // one of them (half of the bench's bunny primary rays do not). Occlusion walks, whose
+        // rays nearly all enter the root (and whose queries make their set-up before the
+        // walk), visit it in the loop as any other node.
+        let (p, mut child, mut count) = if ORDERED {
+            budget -= 1; // the root's visit (`nodes` is not empty)
+            let (hits, t_entry) = slab.test(root, t_far);
+            if hits == 0 {
+                return Ok(false);
+            }
+            let p = prepare();
+            if !p.usable() {
+                return Ok(false);
+            }
+            // SAFETY: the caller's contract (the ray is valid now that `prepare` gave a
+            // usable value).
+            let (child, count, pushed) =
+                unsafe { Self::descend::<TRUSTED, N>(root, hits, &t_entry, stack, 0) }?;
+            len = pushed;
+            (p, child, count)
+        } else {
+            let p = prepare();
+            if !p.usable() {
+                return Ok(false);
+            }
+            (p, 0u32, 0u32)
+        };
         loop {
             if count != 0 {
                 let before = t_max;
-                if on_leaf(child, count, &mut t_max)? {
+                if on_leaf(&p, child, count, &mut t_max)? {
                     return Ok(true);
                 }
                 if t_max.to_bits() != before.to_bits() {
@@ -767,94 +866,32 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 // ChildOutOfRange at its fetch above).
                 let (hits, t_entry) = slab.test(node, t_far);
                 if hits != 0 {
-                    let at = |i: usize| Pending {
-                        child: node.child.get(i).copied().unwrap_or(EMPTY_CHILD),
-                        count: node.count.get(i).copied().unwrap_or(0),
-                        // Unordered walks neither sort nor drop pending children, so they
-                        // never read the entry distance: leaving it out lets the compiler drop
-                        // the distances' store.
-                        t_entry: if ORDERED {
-                            t_entry.get(i).copied().unwrap_or(f32::INFINITY)
-                        } else {
-                            f32::NEG_INFINITY
-                        },
-                    };
-                    let first = hits.trailing_zeros() as usize;
-                    let rest = hits & (hits - 1);
-                    if rest == 0 {
-                        // One child hit: descend, nothing to push.
-                        let p = at(first);
-                        (child, count) = (p.child, p.count);
-                        continue;
-                    }
                     if !ORDERED {
-                        // Occlusion: no order needed; descend into the first and push the rest
-                        // as one entry, this node and the mask of its children still to visit
-                        // (the pop takes them highest index first, as single entries pushed
-                        // in index order would pop).
-                        // SAFETY (here and below): if trusted, a validated tree's depth bound
-                        // keeps `len < wide_stack_size(W) <= N` (see `wide_stack_size`).
-                        *unsafe { slot::<TRUSTED, N>(stack, len) }? = Pending {
-                            child: index,
-                            count: rest,
-                            t_entry: f32::NEG_INFINITY,
-                        };
-                        len += 1;
-                        let p = at(first);
-                        (child, count) = (p.child, p.count);
-                        continue;
-                    }
-                    if rest & (rest - 1) == 0 {
-                        // Exactly two children hit (the commonest case after one): descend
-                        // into the nearer, push the other (ties: the lower index first).
-                        let (a, b) = (at(first), at(rest.trailing_zeros() as usize));
-                        let (near, far) = if b.t_entry < a.t_entry {
-                            (b, a)
-                        } else {
-                            (a, b)
-                        };
-                        // SAFETY: as above.
-                        *unsafe { slot::<TRUSTED, N>(stack, len) }? = far;
-                        len += 1;
-                        (child, count) = (near.child, near.count);
-                        continue;
-                    }
-                    // Three or more children hit: keep the nearest in hand and insert the others
-                    // into the top of the stack, farthest deepest, so that they pop nearest
-                    // first (ties: lower child index first). Children arrive in index order,
-                    // so a newcomer goes below every pending sibling with `t_entry <=` its
-                    // own; a nearest that a newcomer displaces goes on top (every pending
-                    // sibling is at least as far, and any equal one has a higher index).
-                    let base = len;
-                    let mut near = at(first);
-                    let mut more = rest;
-                    while more != 0 {
-                        let mut p = at(more.trailing_zeros() as usize);
-                        more &= more - 1;
-                        if p.t_entry < near.t_entry {
-                            core::mem::swap(&mut p, &mut near);
-                            // SAFETY: as above.
-                            *unsafe { slot::<TRUSTED, N>(stack, len) }? = p;
-                        } else {
-                            // SAFETY: as above (`base <= len`).
-                            let seg = unsafe { segment::<TRUSTED, N>(stack, base, len) }?;
-                            let mut k = seg.len() - 1;
-                            while let Some(&prev) = k.checked_sub(1).and_then(|j| seg.get(j)) {
-                                if prev.t_entry > p.t_entry {
-                                    break;
-                                }
-                                if let Some(s) = seg.get_mut(k) {
-                                    *s = prev;
-                                }
-                                k -= 1;
-                            }
-                            if let Some(s) = seg.get_mut(k) {
-                                *s = p;
-                            }
+                        // Occlusion: no order needed; descend into the first and push the
+                        // rest as one entry, this node and the mask of its children still to
+                        // visit (the pop takes them highest index first, as single entries
+                        // pushed in index order would pop). Inline here, not through
+                        // `descend`: that cost the bench's shadow rays 10-17 % in time for
+                        // the same instructions (phase 9).
+                        let first = hits.trailing_zeros() as usize;
+                        let rest = hits & (hits - 1);
+                        if rest != 0 {
+                            // SAFETY: if trusted, a validated tree's depth bound keeps
+                            // `len < wide_stack_size(W) <= N` (see `wide_stack_size`).
+                            *unsafe { slot::<TRUSTED, N>(stack, len) }? = Pending {
+                                child: index,
+                                count: rest,
+                                t_entry: f32::NEG_INFINITY,
+                            };
+                            len += 1;
                         }
-                        len += 1;
+                        child = node.child.get(first).copied().unwrap_or(EMPTY_CHILD);
+                        count = node.count.get(first).copied().unwrap_or(0);
+                        continue;
                     }
-                    (child, count) = (near.child, near.count);
+                    // SAFETY: the caller's contract.
+                    (child, count, len) =
+                        unsafe { Self::descend::<TRUSTED, N>(node, hits, &t_entry, stack, len) }?;
                     continue;
                 }
             }
@@ -908,6 +945,87 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 }
             }
         }
+    }
+
+    /// Descends from a node of a closest-hit walk whose box test hit the children in `hits`
+    /// (not empty), with their entry distances `t_entry`: takes the nearest child and pushes
+    /// the others onto `stack[len..]` so that they pop nearest first (ties: the lower index
+    /// first); returns the child to visit now (with its slot count, 0 for an inner node) and
+    /// the new length.
+    ///
+    /// # Safety
+    /// If `TRUSTED`: the pushes stay below `N`, which a validated tree's depth bound gives
+    /// (see `wide_stack_size`).
+    #[inline(always)]
+    unsafe fn descend<const TRUSTED: bool, const N: usize>(
+        node: &WideNode<W>,
+        hits: u32,
+        t_entry: &[f32; W],
+        stack: &mut [Pending; N],
+        mut len: usize,
+    ) -> Result<(u32, u32, usize), BvhError> {
+        let at = |i: usize| Pending {
+            child: node.child.get(i).copied().unwrap_or(EMPTY_CHILD),
+            count: node.count.get(i).copied().unwrap_or(0),
+            t_entry: t_entry.get(i).copied().unwrap_or(f32::INFINITY),
+        };
+        let first = hits.trailing_zeros() as usize;
+        let rest = hits & (hits - 1);
+        if rest == 0 {
+            // One child hit: descend, nothing to push.
+            let p = at(first);
+            return Ok((p.child, p.count, len));
+        }
+        if rest & (rest - 1) == 0 {
+            // Exactly two children hit (the commonest case after one): descend
+            // into the nearer, push the other (ties: the lower index first).
+            let (a, b) = (at(first), at(rest.trailing_zeros() as usize));
+            let (near, far) = if b.t_entry < a.t_entry {
+                (b, a)
+            } else {
+                (a, b)
+            };
+            // SAFETY: as above.
+            *unsafe { slot::<TRUSTED, N>(stack, len) }? = far;
+            len += 1;
+            return Ok((near.child, near.count, len));
+        }
+        // Three or more children hit: keep the nearest in hand and insert the others
+        // into the top of the stack, farthest deepest, so that they pop nearest
+        // first (ties: lower child index first). Children arrive in index order,
+        // so a newcomer goes below every pending sibling with `t_entry <=` its
+        // own; a nearest that a newcomer displaces goes on top (every pending
+        // sibling is at least as far, and any equal one has a higher index).
+        let base = len;
+        let mut near = at(first);
+        let mut more = rest;
+        while more != 0 {
+            let mut p = at(more.trailing_zeros() as usize);
+            more &= more - 1;
+            if p.t_entry < near.t_entry {
+                core::mem::swap(&mut p, &mut near);
+                // SAFETY: as above.
+                *unsafe { slot::<TRUSTED, N>(stack, len) }? = p;
+            } else {
+                // SAFETY: as above (`base <= len`).
+                let seg = unsafe { segment::<TRUSTED, N>(stack, base, len) }?;
+                let mut k = seg.len() - 1;
+                while let Some(&prev) = k.checked_sub(1).and_then(|j| seg.get(j)) {
+                    if prev.t_entry > p.t_entry {
+                        break;
+                    }
+                    if let Some(s) = seg.get_mut(k) {
+                        *s = prev;
+                    }
+                    k -= 1;
+                }
+                if let Some(s) = seg.get_mut(k) {
+                    *s = p;
+                }
+            }
+            len += 1;
+        }
+        Ok((near.child, near.count, len))
     }
 
     /// The slots `first .. first + count` of a leaf.
@@ -1061,32 +1179,33 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
-        // The watertight set-up, once per ray, before the walk: nothing in the first box tests
-        // waits for it, so out-of-order execution overlaps its long chain (a division) with
-        // them. Made lazily at the first leaf instead, it sat on the path to that leaf: 3-8 %
-        // fewer closest-hit rays per second on the three benchmark meshes, although it costs
-        // about 40 instructions on rays that reach no leaf (docs/performance.md, phase 6).
-        let pre = WatertightRay::new(ray);
-        if !pre.valid {
-            return Ok(None);
-        }
+        // The watertight set-up, once per ray, after the root's box test (`walk_prepared`):
+        // a ray that misses every child of the root never pays it (half of the bench's bunny
+        // primary rays), and for the others nothing in the next box tests waits for it, so
+        // out-of-order execution overlaps its long chain (a division) with them. Made lazily
+        // at the first leaf instead, it sat on the path to that leaf: 3-8 % fewer closest-hit
+        // rays per second on the three benchmark meshes (docs/performance.md, phases 6, 9).
         // The nearest candidate so far, its normal and point not yet computed (one per query).
         let mut best: Option<(&Triangle4, Deferred)> = None;
         let mut probe = *ray;
         // SAFETY: the caller's contract; `pre.valid` is `ray.is_valid()`.
         unsafe {
-            self.walk_valid::<true, TRUSTED, N, _>(stack, ray, |first, count, t_max| {
-                let leaf = Self::leaf_blocks(first, count, blocks)?;
-                let pre = &pre;
-                for block in leaf {
-                    probe.t_max = *t_max;
-                    if let Some(d) = block.closest_deferred(pre, &probe) {
-                        *t_max = d.t;
-                        best = Some((block, d));
+            self.walk_prepared::<true, TRUSTED, N, _, _>(
+                stack,
+                ray,
+                || WatertightRay::new(ray),
+                |pre, first, count, t_max| {
+                    let leaf = Self::leaf_blocks(first, count, blocks)?;
+                    for block in leaf {
+                        probe.t_max = *t_max;
+                        if let Some(d) = block.closest_deferred(pre, &probe) {
+                            *t_max = d.t;
+                            best = Some((block, d));
+                        }
                     }
-                }
-                Ok(false)
-            })
+                    Ok(false)
+                },
+            )
         }?;
         let Some((block, d)) = best else {
             return Ok(None);
@@ -1241,7 +1360,9 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<bool, BvhError> {
-        // Before the walk, as in `closest_triangle_with`.
+        // Before the walk: made after the root's box test, as the closest-hit query does, it
+        // cost 1.0-3.6 % more instructions on the bench's shadow rays, which nearly all enter
+        // the root (docs/performance.md, phase 9).
         let pre = WatertightRay::new(ray);
         if !pre.valid {
             return Ok(false);
