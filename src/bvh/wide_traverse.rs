@@ -445,6 +445,17 @@ impl Prepared for () {
     }
 }
 
+/// Whether the ray is valid ([`Ray::is_valid`]): the set-up of the queries that need no other.
+#[derive(Clone, Copy)]
+pub(crate) struct Valid(pub(crate) bool);
+
+impl Prepared for Valid {
+    #[inline(always)]
+    fn usable(&self) -> bool {
+        self.0
+    }
+}
+
 impl Prepared for WatertightRay {
     #[inline(always)]
     fn usable(&self) -> bool {
@@ -678,8 +689,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     ///
     /// # Safety
     /// If `TRUSTED`: `self` passed [`WideBvh::validate`], `ray` is valid whenever `prepare`
-    /// returns a usable value (the root's box test before it only reads the root), and `N` is at
-    /// least [`wide_stack_size`]`(W)`.
+    /// returns a usable value (the root's box test before it only reads the root), and `N`
+    /// is at least [`wide_stack_size`]`(W)`.
     #[inline(always)]
     unsafe fn walk_prepared<
         const ORDERED: bool,
@@ -1231,47 +1242,55 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
-        let pre = WatertightRay::new(ray);
-        if !pre.valid {
-            return Ok(None);
-        }
         // SAFETY: not trusted: every index is checked.
         unsafe {
-            self.closest_in_blocks::<false, N>(stack, ray, blocks, |block, probe| {
-                block.closest(&pre, probe)
-            })
+            self.closest_in_blocks::<false, N, _>(
+                stack,
+                ray,
+                blocks,
+                || WatertightRay::new(ray),
+                |pre, block, probe| block.closest(pre, probe),
+            )
         }
     }
 
-    /// The nearest triangle of `blocks` along a valid `ray`, each block of a leaf reached
-    /// tested by `closest(block, probe)` (its nearest lane and hit on `probe`'s segment, whose
-    /// `t_max` is the nearest hit so far): the walk of the block queries that finish every
-    /// candidate ([`WideBvh::closest_triangle_exact`], [`Bvh4::closest_triangle_fast_with`]).
+    /// The nearest triangle of `blocks` along `ray`, each block of a leaf reached tested by
+    /// `closest(&p, block, probe)` (its nearest lane and hit on `probe`'s segment, whose
+    /// `t_max` is the nearest hit so far), `p` the query's set-up made by `prepare` after the
+    /// root's box test (the walk ends if it is not usable): the walk of the block queries
+    /// that finish every candidate ([`WideBvh::closest_triangle_exact`],
+    /// [`Bvh4::closest_triangle_fast_with`]).
     ///
     /// # Safety
-    /// [`WideBvh::walk_valid`]'s.
+    /// [`WideBvh::walk_prepared`]'s.
     #[inline(always)]
-    unsafe fn closest_in_blocks<const TRUSTED: bool, const N: usize>(
+    unsafe fn closest_in_blocks<const TRUSTED: bool, const N: usize, P: Prepared>(
         &self,
         stack: &mut WideStack<N>,
         ray: &Ray,
         blocks: &[Triangle4],
-        mut closest: impl FnMut(&Triangle4, &Ray) -> Option<(usize, Hit)>,
+        prepare: impl FnOnce() -> P,
+        mut closest: impl FnMut(&P, &Triangle4, &Ray) -> Option<(usize, Hit)>,
     ) -> Result<Option<(u32, Hit)>, BvhError> {
         let mut best: Option<(u32, Hit)> = None;
         let mut probe = *ray;
         // SAFETY: the caller's contract.
         unsafe {
-            self.walk_valid::<true, TRUSTED, N, _>(stack, ray, |first, count, t_max| {
-                for block in Self::leaf_blocks(first, count, blocks)? {
-                    probe.t_max = *t_max;
-                    if let Some((lane, hit)) = closest(block, &probe) {
-                        *t_max = hit.t;
-                        best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
+            self.walk_prepared::<true, TRUSTED, N, P, _>(
+                stack,
+                ray,
+                prepare,
+                |p, first, count, t_max| {
+                    for block in Self::leaf_blocks(first, count, blocks)? {
+                        probe.t_max = *t_max;
+                        if let Some((lane, hit)) = closest(p, block, &probe) {
+                            *t_max = hit.t;
+                            best = Some((block.ids.get(lane).copied().unwrap_or(EMPTY_SLOT), hit));
+                        }
                     }
-                }
-                Ok(false)
-            })
+                    Ok(false)
+                },
+            )
         }?;
         Ok(best)
     }
@@ -1410,14 +1429,17 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         ray: &Ray,
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
-        if !ray.is_valid() {
-            return Ok(None);
-        }
-        // SAFETY: the caller's contract; the ray is valid.
+        // The validity test after the root's box test, as the watertight set-up
+        // (`closest_triangle_with`).
+        // SAFETY: the caller's contract; the walk goes on only for a valid ray.
         unsafe {
-            self.closest_in_blocks::<TRUSTED, N>(stack, ray, blocks, |block, probe| {
-                block.closest_fast_valid(probe)
-            })
+            self.closest_in_blocks::<TRUSTED, N, _>(
+                stack,
+                ray,
+                blocks,
+                || Valid(ray.is_valid()),
+                |_, block, probe| block.closest_fast_valid(probe),
+            )
         }
     }
 
