@@ -173,7 +173,7 @@ pub(super) fn special_values(seed: u64) -> impl FnMut() -> f32 {
 
 /// For the box-test draws: a xorshift64 stream from `seed` (non-zero).
 #[cfg(test)]
-fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+pub(super) fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
     move || {
         state ^= state << 13;
         state ^= state >> 7;

@@ -181,7 +181,7 @@ impl<const W: usize> SlabRay4<W> {
 
 /// The per-ray scalars of a [`SlabRay`]: `1 / d`, the entry and exit rows, the widened
 /// `t_min`, the far planes' reciprocal and whether far distances are padded after the product.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy)]
 struct SlabScalars<const W: usize> {
     inv: glam::Vec3,
     entry: [RowOffset<W>; 3],
@@ -217,10 +217,8 @@ impl<const W: usize> SlabScalars<W> {
     #[inline(always)]
     fn ahead(ray: &Ray) -> Self {
         let inv = inv_dir(ray.dir);
-        let sign = |x: f32| usize::from(x.is_sign_negative());
-        let octant = sign(inv.x) | sign(inv.y) << 1 | sign(inv.z) << 2;
         let (entry, exit) = OctantRows::<W>::TABLE
-            .get(octant)
+            .get(octant(inv))
             .copied()
             .unwrap_or(OctantRows::<W>::TABLE[0]);
         Self {
@@ -232,6 +230,14 @@ impl<const W: usize> SlabScalars<W> {
             pad_products: false,
         }
     }
+}
+
+/// The octant of `1 / d` (`inv`): bit `a` set when its component on axis `a` has its sign
+/// bit set (`-0.0` included), the index of [`OctantRows::TABLE`].
+#[inline(always)]
+fn octant(inv: glam::Vec3) -> usize {
+    let sign = |x: f32| usize::from(x.is_sign_negative());
+    sign(inv.x) | sign(inv.y) << 1 | sign(inv.z) << 2
 }
 
 /// The entry and exit rows of [`planes`] for each ray octant (bit `a` set when `1 / d` has
@@ -996,7 +1002,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             } else {
                 (a, b)
             };
-            // SAFETY: as above.
+            // SAFETY (here and below): if trusted, the caller's contract keeps the pushes
+            // below `N`.
             *unsafe { slot::<TRUSTED, N>(stack, len) }? = far;
             len += 1;
             return Ok((near.child, near.count, len));
@@ -1493,7 +1500,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bvh::aabb::{grazing_cases, special_values};
+    use crate::bvh::aabb::{grazing_cases, special_values, xorshift};
     use crate::bvh::traverse::widen_max;
     use crate::bvh::{ray_aabb, Bvh4Node, Bvh8Node};
     use glam::Vec3;
@@ -1678,13 +1685,8 @@ mod tests {
     fn slab_scalars_ahead_are_the_general_ones() {
         use crate::bvh::aabb::pad_far;
         let mut pick = special_values(0x2545_f491_4f6c_dd1du64);
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut bits = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            f32::from_bits((state >> 32) as u32)
-        };
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15u64);
+        let mut bits = move || f32::from_bits((next() >> 32) as u32);
         let (mut taken, mut octants) = (0u32, [0u32; 8]);
         for i in 0..200_000 {
             let mut any = |k: u32| if (i + k) % 2 == 0 { pick() } else { bits() };
@@ -1715,8 +1717,7 @@ mod tests {
             );
             assert_eq!((general.entry, general.exit), (ahead.entry, ahead.exit));
             taken += 1;
-            let sign = |x: f32| usize::from(x.is_sign_negative());
-            octants[sign(general.inv.x) | sign(general.inv.y) << 1 | sign(general.inv.z) << 2] += 1;
+            octants[octant(general.inv)] += 1;
         }
         assert!(
             taken > 20_000 && octants.iter().all(|&n| n > 1_000),
@@ -1882,13 +1883,8 @@ mod tests {
     #[cfg(feature = "obvhs")]
     fn soup_and_rays() -> (crate::bvh::OwnedBvh8, Vec<Triangle4>, Vec<Ray>) {
         use crate::bvh::{build_bvh8, BuildQuality};
-        let mut state = 0x853c_49e6_748f_ea9bu64;
-        let mut unit = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut next = xorshift(0x853c_49e6_748f_ea9bu64);
+        let mut unit = move || (next() >> 40) as f32 / (1u64 << 24) as f32;
         let mut tris = Vec::new();
         for _ in 0..3000 {
             let c = Vec3::new(unit(), unit(), unit()) * 20.0 - 10.0;

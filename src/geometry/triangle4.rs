@@ -3,6 +3,7 @@
 use super::triangle::{
     hit_is_finite, ray_triangle_pre, triangle_hit_with_normal, triangle_normal, Axis, WatertightRay,
 };
+use crate::bvh::EMPTY_SLOT;
 use crate::{Hit, Ray};
 use glam::{BVec4A, Vec3, Vec4};
 
@@ -456,10 +457,10 @@ impl Triangle4 {
     pub(crate) fn used_lanes(&self) -> BVec4A {
         let [i0, i1, i2, i3] = self.ids;
         BVec4A::new(
-            i0 != u32::MAX,
-            i1 != u32::MAX,
-            i2 != u32::MAX,
-            i3 != u32::MAX,
+            i0 != EMPTY_SLOT,
+            i1 != EMPTY_SLOT,
+            i2 != EMPTY_SLOT,
+            i3 != EMPTY_SLOT,
         )
     }
 
