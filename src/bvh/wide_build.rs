@@ -1,11 +1,12 @@
 //! Host-side conversion of a binary BVH into whitted's own wide BVHs, 8 or 4 children a node
 //! (feature `obvhs`, std).
 //!
-//! The conversion is the standard collapse (Embree's and tinybvh's BVH4 conversion): a 4-wide
-//! node starts from a binary inner node's two children and repeatedly opens the inner child
-//! with the largest surface area, replacing it by its two children, until it has four children
-//! or only leaves; sibling leaves that fit one block are then merged where the SAH cost does
-//! not grow ([`OwnedBvh4::from_bvh`]). Boxes are copied bit for bit (or united); the slot
+//! The conversion is the SAH-optimal collapse (Ylitie, Karras and Laine 2017, the one obvhs
+//! uses for its CwBvh, here with 4-lane triangle blocks as the leaf cost): of every way to cut
+//! the binary tree into nodes of at most `W` children, it takes the one with the least
+//! expected cost (node box tests plus block tests, by surface area), found bottom-up by
+//! dynamic programming; sibling leaves that fit one block are then merged where the SAH cost
+//! does not grow ([`OwnedBvh4::from_bvh`]). Boxes are copied bit for bit (or united); the slot
 //! layout changes: every leaf covers whole 4-lane blocks (see [`OwnedBvh4`]).
 
 use super::build::{build_bvh_with_params, BuildQuality};
@@ -91,11 +92,11 @@ pub type OwnedBvh8 = OwnedWideBvh<8>;
 /// An axis-aligned box as `(min, max)` corners, copied exactly from binary nodes.
 type Box3 = ([f32; 3], [f32; 3]);
 
-/// One child of a 4-wide node while it is being collapsed.
+/// One child of a wide node while it is being collapsed.
 enum Part {
-    /// A binary inner node, not opened (yet): it becomes a 4-wide inner child.
+    /// A binary inner node: it becomes a wide inner child.
     Inner(u32),
-    /// One or more binary leaves (by node index) merged into one 4-wide leaf child.
+    /// One or more binary leaves (by node index) merged into one wide leaf child.
     Leaf {
         /// The union of the leaves' boxes.
         bounds: Box3,
@@ -136,6 +137,55 @@ fn to_u32(n: usize, error: BvhError) -> Result<u32, BvhError> {
     u32::try_from(n).map_err(|_| error)
 }
 
+/// The SAH weights of the collapse: the cost of one wide node's box test and of one 4-lane
+/// block test, in the same unit. Measured on the bench's meshes (callgrind, phase 10 of
+/// `docs/performance.md`): a node visit takes about 50 instructions with its child
+/// handling, a block test 100 to 115, so a block counts 2 nodes; 1:3 and 1:4 gave the same
+/// trees within 0.1 % of the instructions.
+const SAH_NODE: f64 = 1.0;
+/// See [`SAH_NODE`].
+const SAH_BLOCK: f64 = 2.0;
+/// The most primitives a leaf made of a whole binary subtree may hold (two blocks).
+const COLLAPSE_MAX_LEAF: usize = 8;
+
+/// How the collapse lays out a binary subtree given a budget of `k + 1` child slots.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Choice {
+    /// One leaf child holding the whole subtree.
+    Leaf,
+    /// One inner child: a wide node made from the subtree's root.
+    Node,
+    /// The subtree's root opened: its first child gets a budget of `j + 1` slots, its second
+    /// the rest.
+    Split(u8),
+    /// The layout of one slot fewer is as cheap.
+    Fewer,
+}
+
+/// The collapse's tables, indexed by binary node: the least SAH cost of the subtree with a
+/// budget of `1 ..= W` child slots (index `k` for `k + 1` slots), and the choice giving it.
+struct Plan<const W: usize> {
+    cost: Vec<[f64; W]>,
+    choice: Vec<[Choice; W]>,
+}
+
+/// The SAH cost weight of a box: its half area, in f64; a box with an infinite extent (a
+/// NaN or infinite area) costs infinitely much.
+fn area_weight(bounds: Box3) -> f64 {
+    let area = f64::from(half_area(bounds));
+    if area.is_nan() {
+        f64::INFINITY
+    } else {
+        area
+    }
+}
+
+/// The SAH cost of a leaf of `prims` primitives with the box `bounds`: one block test per
+/// started block.
+fn leaf_cost(bounds: Box3, prims: usize) -> f64 {
+    area_weight(bounds) * SAH_BLOCK * prims.div_ceil(BVH4_WIDTH) as f64
+}
+
 /// The collapse of one binary BVH, borrowed.
 struct Collapse<'a, 'b> {
     bvh: &'b Bvh<'a>,
@@ -151,7 +201,14 @@ impl Collapse<'_, '_> {
             .ok_or(BvhError::ChildOutOfRange)
     }
 
-    /// The binary node `index` as an unopened part.
+    /// The two children of the binary inner node `index`.
+    fn child_indices(&self, index: u32) -> Result<(u32, u32), BvhError> {
+        let a = self.node(index)?.first_index;
+        let b = a.checked_add(1).ok_or(BvhError::ChildOutOfRange)?;
+        Ok((a, b))
+    }
+
+    /// The binary node `index` as one child: a leaf child if it is a leaf, else an inner one.
     fn part(&self, index: u32) -> Result<Part, BvhError> {
         let node = self.node(index)?;
         Ok(if node.is_leaf() {
@@ -165,42 +222,165 @@ impl Collapse<'_, '_> {
         })
     }
 
-    /// The two children of the binary inner node `index`.
-    fn children(&self, index: u32) -> Result<[Part; 2], BvhError> {
-        let a = self.node(index)?.first_index;
-        let b = a.checked_add(1).ok_or(BvhError::ChildOutOfRange)?;
-        Ok([self.part(a)?, self.part(b)?])
-    }
-
-    /// The children of the `W`-wide node made from the binary inner node `index`: open the
-    /// inner part with the largest surface area (ties: the first) until there are `W` parts
-    /// or only leaves; then, if enabled, merge two sibling leaves ([`merge_one_pair`]) and
-    /// open again, until no merge applies.
-    fn collapse<const W: usize>(&self, index: u32) -> Result<Vec<Part>, BvhError> {
-        let mut parts: Vec<Part> = self.children(index)?.into();
-        loop {
-            while parts.len() < W {
-                let mut widest: Option<(usize, f32)> = None;
-                for (i, part) in parts.iter().enumerate() {
-                    if let Part::Inner(n) = *part {
-                        let area = half_area(node_box(self.node(n)?));
-                        // A NaN area (a box with infinite extent) is opened only if first.
-                        if widest.is_none_or(|(_, best)| area > best) {
-                            widest = Some((i, area));
-                        }
+    /// The optimal collapse's tables (Ylitie, Karras and Laine 2017, "Efficient incoherent
+    /// ray traversal on GPUs through compressed wide BVHs", section 4, for 4-lane blocks),
+    /// bottom-up over the binary tree. For a subtree `n` with box area `A`, `p` primitives
+    /// and children `a`, `b`:
+    /// - `split(n, k) = min over j of cost(a, j) + cost(b, k - j)` (its children share `k`
+    ///   slots);
+    /// - `cost(n, 1) = min(leaf, node)` with `leaf = A · SAH_BLOCK · ⌈p / 4⌉` (if
+    ///   `p <= COLLAPSE_MAX_LEAF`) and `node = A · SAH_NODE + split(n, W)`;
+    /// - `cost(n, k) = min(cost(n, k - 1), split(n, k))` for `k >= 2`.
+    ///
+    /// A binary leaf is always one leaf child. Ties keep the first option in that order
+    /// (a node before a leaf, fewer slots before a split), so infinite costs still give a
+    /// valid tree.
+    fn plan<const W: usize>(&self) -> Result<Plan<W>, BvhError> {
+        let n = self.bvh.nodes.len();
+        let mut plan = Plan {
+            cost: vec![[f64::INFINITY; W]; n],
+            choice: vec![[Choice::Node; W]; n],
+        };
+        let mut prims = vec![0usize; n];
+        let mut done = vec![false; n];
+        // Post-order: a node is pushed again, `true`, to be costed after its children.
+        let mut stack = vec![(0u32, false)];
+        while let Some((index, children_done)) = stack.pop() {
+            let node = self.node(index)?;
+            let i = index as usize;
+            if done.get(i).copied().unwrap_or(true) {
+                continue;
+            }
+            let bounds = node_box(node);
+            if node.is_leaf() {
+                prims[i] = node.prim_count as usize;
+                plan.cost[i] = [leaf_cost(bounds, prims[i]); W];
+                plan.choice[i] = [Choice::Leaf; W];
+                done[i] = true;
+                continue;
+            }
+            let (a, b) = self.child_indices(index)?;
+            if !children_done {
+                stack.extend([(index, true), (b, false), (a, false)]);
+                continue;
+            }
+            let (ai, bi) = (a as usize, b as usize);
+            let (Some(cost_a), Some(cost_b)) = (plan.cost.get(ai), plan.cost.get(bi)) else {
+                return Err(BvhError::ChildOutOfRange);
+            };
+            prims[i] = prims[ai].saturating_add(prims[bi]);
+            // split[k]: the children of `a` and `b` in at most k + 1 slots (k >= 1).
+            let mut split = [(f64::INFINITY, 0u8); W];
+            for (k, best) in split.iter_mut().enumerate().skip(1) {
+                for j in 0..k {
+                    let c = cost_a[j] + cost_b[k - 1 - j];
+                    if c < best.0 {
+                        *best = (c, j as u8);
                     }
                 }
-                let Some((i, _)) = widest else { break };
-                let Some(&Part::Inner(n)) = parts.get(i) else {
-                    break;
-                };
-                let [a, b] = self.children(n)?;
-                parts.splice(i..=i, [a, b]);
             }
-            if !(self.merge_leaves && merge_one_pair(&mut parts)) {
-                return Ok(parts);
+            let as_node = area_weight(bounds) * SAH_NODE + split[W - 1].0;
+            let as_leaf = if prims[i] <= COLLAPSE_MAX_LEAF {
+                leaf_cost(bounds, prims[i])
+            } else {
+                f64::INFINITY
+            };
+            let (mut cost, mut choice) = if as_leaf < as_node {
+                (as_leaf, Choice::Leaf)
+            } else {
+                (as_node, Choice::Node)
+            };
+            for (k, &(split_cost, j)) in split.iter().enumerate() {
+                if k > 0 {
+                    if split_cost < cost {
+                        (cost, choice) = (split_cost, Choice::Split(j));
+                    } else {
+                        choice = Choice::Fewer;
+                    }
+                }
+                plan.cost[i][k] = cost;
+                plan.choice[i][k] = choice;
+            }
+            done[i] = true;
+        }
+        Ok(plan)
+    }
+
+    /// The binary leaves under `index` (itself if a leaf), first child first.
+    fn leaves_under(&self, index: u32) -> Result<Vec<u32>, BvhError> {
+        let (mut leaves, mut stack) = (Vec::new(), vec![index]);
+        while let Some(i) = stack.pop() {
+            if self.node(i)?.is_leaf() {
+                leaves.push(i);
+            } else {
+                let (a, b) = self.child_indices(i)?;
+                stack.extend([b, a]);
             }
         }
+        Ok(leaves)
+    }
+
+    /// Appends the children that subtree `index` becomes with a budget of `k + 1` slots, as
+    /// `plan` chose. Each split or step to fewer slots lowers the budget, so the recursion
+    /// is at most `W` deep.
+    fn expand<const W: usize>(
+        &self,
+        plan: &Plan<W>,
+        index: u32,
+        k: usize,
+        parts: &mut Vec<Part>,
+    ) -> Result<(), BvhError> {
+        let choice = plan.choice.get(index as usize).and_then(|c| c.get(k));
+        match choice.copied() {
+            Some(Choice::Fewer) if k > 0 => self.expand(plan, index, k - 1, parts),
+            Some(Choice::Split(j)) if k > 0 => {
+                let (a, b) = self.child_indices(index)?;
+                let j = usize::from(j).min(k - 1);
+                self.expand(plan, a, j, parts)?;
+                self.expand(plan, b, k - 1 - j, parts)
+            }
+            Some(Choice::Leaf) => {
+                let sources = self.leaves_under(index)?;
+                let mut prims = 0usize;
+                for &leaf in &sources {
+                    prims = prims.saturating_add(self.node(leaf)?.prim_count as usize);
+                }
+                parts.push(Part::Leaf {
+                    bounds: node_box(self.node(index)?),
+                    sources,
+                    prims,
+                });
+                Ok(())
+            }
+            _ => {
+                parts.push(self.part(index)?);
+                Ok(())
+            }
+        }
+    }
+
+    /// The children of the `W`-wide node made from the binary inner node `index`: its two
+    /// children share the `W` slots as `plan` chose (the least SAH cost over every way to
+    /// cut the subtree into at most `W` children); then, if enabled, sibling leaves that fit
+    /// one block are merged while that pays ([`merge_one_pair`]).
+    fn collapse<const W: usize>(&self, plan: &Plan<W>, index: u32) -> Result<Vec<Part>, BvhError> {
+        let (a, b) = self.child_indices(index)?;
+        let (Some(cost_a), Some(cost_b)) = (plan.cost.get(a as usize), plan.cost.get(b as usize))
+        else {
+            return Err(BvhError::ChildOutOfRange);
+        };
+        let mut best = (f64::INFINITY, 0usize);
+        for j in 0..W - 1 {
+            let c = cost_a[j] + cost_b[W - 2 - j];
+            if c < best.0 {
+                best = (c, j);
+            }
+        }
+        let mut parts = Vec::with_capacity(W);
+        self.expand(plan, a, best.1, &mut parts)?;
+        self.expand(plan, b, W - 2 - best.1, &mut parts)?;
+        while self.merge_leaves && merge_one_pair(&mut parts) {}
+        Ok(parts)
     }
 }
 
@@ -262,18 +442,24 @@ fn merge_one_pair(parts: &mut Vec<Part>) -> bool {
 }
 
 impl<const W: usize> OwnedWideBvh<W> {
-    /// Converts a binary BVH (obvhs's `Bvh2` layout, e.g. [`OwnedBvh::as_bvh`]) by the standard
-    /// collapse (Embree's and tinybvh's BVH4 conversion): each 4-wide node starts from a binary
-    /// inner node's two children and repeatedly opens the inner child with the largest surface
-    /// area (ties: the first), replacing it by its two children, until it has four children or
-    /// only leaves. Then it merges sibling leaves: two leaf children of a 4-wide node whose
+    /// Converts a binary BVH (obvhs's `Bvh2` layout, e.g. [`OwnedBvh::as_bvh`]) by the
+    /// SAH-optimal collapse. Each wide node is made from a binary inner node: its children are
+    /// a cut of that node's subtree into at most `W` parts, each part an inner child (a wide
+    /// node made from it, recursively) or a leaf child holding the whole part (a binary leaf,
+    /// or a subtree of at most 8 primitives). Of all such trees it is the one of least SAH
+    /// cost, a wide node's box test counted 1 and a 4-lane block test 2 (per started block),
+    /// each weighted by its box's surface area: dynamic programming over the binary tree, per
+    /// node and per number of slots (Ylitie, Karras and Laine 2017, section 4), ties to the
+    /// fewer slots. Then sibling leaves are merged: two leaf children of a wide node whose
     /// primitives fit one block become one leaf (box = the union) if the union's surface area
-    /// is at most the sum of theirs (so the SAH cost of their block tests does not grow); the
-    /// freed child slot is filled by opening the next inner child. Measured on a 100k-triangle
-    /// mesh like the bench's (other sphere positions; binary leaves of at most 4): lane fill 0.775 -> 0.794 and 15 691 ->
-    /// 15 593 nodes, SAH cost 23.61 -> 23.56; on the kitchen 0.728 -> 0.765, 19.49 -> 19.16.
-    /// (Merging every pair that fits fills more lanes, 0.827 and 0.817, but raises the SAH cost
-    /// on the first mesh, so it is not done.)
+    /// is at most the sum of theirs (the SAH cost does not grow), until no pair qualifies.
+    ///
+    /// Against the previous greedy collapse (open the inner child of largest area until the
+    /// node is full), on the bench's 8-wide trees (obvhs `Medium`, binary leaves of at most
+    /// 4): nodes 5 441 / 6 220 / 6 408 -> 3 804 / 4 408 / 4 562 (kitchen, sponza, bunny), lane
+    /// fill 0.78 / 0.79 / 0.80 -> 0.79 / 0.80 / 0.81, 96.2 / 95.2 / 93.4 -> 87.7 / 87.2 / 86.2
+    /// bytes per triangle, and 0.7 to 3.0 % fewer instructions per query on all nine ray sets
+    /// (`docs/performance.md`, phase 10); the conversion takes about as long.
     ///
     /// The binary BVH is checked first with `bvh.validate(EMPTY_SLOT as usize)`: any primitive
     /// id is accepted except [`EMPTY_SLOT`] itself (`u32::MAX`, reserved for padding), so the
@@ -283,7 +469,7 @@ impl<const W: usize> OwnedWideBvh<W> {
     ///
     /// Guarantees: the binary leaves' primitive ids appear exactly once each in the slots (in
     /// the binary leaves' order within a leaf); every box is one of the binary BVH's boxes or a
-    /// union of sibling leaf boxes, copied exactly, so leaf boxes still bound their primitives
+    /// union of such boxes of sibling leaf children, copied exactly, so leaf boxes still bound their primitives
     /// and child boxes nest in their parent's; no node is deeper than the binary node it came
     /// from (depth never grows). A binary root that is a leaf gives a root with one leaf
     /// child; an empty binary BVH gives empty `nodes` and `primitive_indices`.
@@ -320,11 +506,12 @@ impl<const W: usize> OwnedWideBvh<W> {
             out.fill(&collapse, 0, vec![part], &mut Vec::new())?;
             return Ok(out);
         }
-        // (4-wide node index, binary inner node it is made from), processed depth-first.
+        let plan = collapse.plan::<W>()?;
+        // (wide node index, binary inner node it is made from), processed depth-first.
         let mut pending = vec![(0usize, 0u32)];
         let mut inner = Vec::new();
         while let Some((out_index, binary)) = pending.pop() {
-            let parts = collapse.collapse::<W>(binary)?;
+            let parts = collapse.collapse(&plan, binary)?;
             out.fill(&collapse, out_index, parts, &mut inner)?;
             // Reversed, so the first inner child is converted (and its leaves laid out) first.
             pending.extend(inner.drain(..).rev());
@@ -517,15 +704,16 @@ pub type WideBuilder<const W: usize> =
 ///
 /// | mesh | leaf size | 4-wide nodes | lane fill | bytes/tri | SAH4 (1, 2) | binary build | conversion |
 /// |---|---|---|---|---|---|---|---|
-/// | procedural, 100k tris | 4 | 15 704 | 0.795 | 75.4 | 23.11, 27.38 | 68 ms | 9.5 ms |
-/// | procedural, 100k tris | 8 | 11 541 | 0.803 | 69.5 | 23.73, 29.54 | 70 ms | 12.9 ms |
-/// | kitchen, 57k tris | 4 | 8 855 | 0.765 | 77.4 | 19.16, 24.38 | 58 ms | 6 ms |
-/// | kitchen, 57k tris | 8 | 6 353 | 0.779 | 70.8 | 19.39, 25.12 | 54 ms | 6 ms |
+/// | procedural, 100k tris | 4 | 12 874 | 0.803 | 86.2 | 22.61, 26.89 | 61 ms | 12.1 ms |
+/// | procedural, 100k tris | 8 | 9 627 | 0.808 | 81.5 | 23.28, 29.11 | 68 ms | 8.3 ms |
+/// | kitchen, 57k tris | 4 | 7 197 | 0.781 | 87.9 | 18.33, 23.53 | 46 ms | 5.2 ms |
+/// | kitchen, 57k tris | 8 | 5 646 | 0.784 | 84.1 | 18.57, 24.27 | 40 ms | 5.5 ms |
 ///
 /// 4 gives the lower SAH cost (1 to 8% fewer expected tests, more the dearer a block test is
-/// against a box test) for about 8% more memory and a slower binary build; the measured
-/// closest-triangle times of the two were within the noise of a loaded 2-core machine
-/// (+-4%, either way round).
+/// against a box test) for 4 to 6% more memory; the closest-triangle rates in the same run
+/// (0.95 against 0.88 and 1.57 against 1.52 Mrays/s, an unoptimised walk) agree, within
+/// the noise of a loaded 2-core machine. (Measured again after the SAH-optimal collapse,
+/// 2026-12-13; with the greedy one the first row had 15 704 nodes, SAH4 23.11, 27.38.)
 ///
 /// ```
 /// use whitted::{bvh::{build_bvh4, BuildQuality}, Vec3};
@@ -662,18 +850,142 @@ mod tests {
             assert!(merged.nodes.len() <= plain.nodes.len());
             assert_eq!(merged.as_bvh4().validate(2000), Ok(()));
         }
-        // Without merging, a 1-primitive-leaf tree pads every leaf to a block: 25% fill.
+        // A 1-primitive-leaf tree would pad every leaf to a block (25 % fill) if each binary
+        // leaf stayed a leaf; the collapse makes leaves of whole subtrees where that pays.
         let mut params = BuildQuality::Medium.params();
         params.max_prims_per_leaf = 1;
         let binary = build_bvh_with_params(&tris, &[], params);
-        assert_eq!(
-            OwnedBvh4::convert(&binary.as_bvh(), false)
-                .unwrap()
-                .lane_fill(),
-            0.25
-        );
-        // The preset tree converts too (leaves up to 8 primitives).
+        let fill = OwnedBvh4::convert(&binary.as_bvh(), false)
+            .unwrap()
+            .lane_fill();
+        assert!(fill > 0.3, "{fill}"); // 0.336
+                                       // The preset tree converts too (leaves up to 8 primitives).
         let preset = build_bvh(&tris, &[], BuildQuality::Medium);
         assert!(OwnedBvh4::from_bvh(&preset.as_bvh()).is_ok());
+    }
+
+    /// The SAH cost of a converted tree without its root's own box test: every child of
+    /// every node, an inner child at `area · SAH_NODE`, a leaf at `area · SAH_BLOCK` per block.
+    fn tree_cost<const W: usize>(wide: &OwnedWideBvh<W>) -> f64 {
+        let mut cost = 0.0;
+        for node in &wide.nodes {
+            for c in 0..W {
+                if node.child[c] == crate::bvh::EMPTY_CHILD && node.count[c] == 0 {
+                    continue;
+                }
+                let lo = [node.min[0][c], node.min[1][c], node.min[2][c]];
+                let hi = [node.max[0][c], node.max[1][c], node.max[2][c]];
+                cost += if node.count[c] == 0 {
+                    area_weight((lo, hi)) * SAH_NODE
+                } else {
+                    leaf_cost((lo, hi), node.count[c] as usize)
+                };
+            }
+        }
+        cost
+    }
+
+    /// Every cut of the binary subtree `n` into at most `max` subtrees (node lists).
+    fn cuts(bvh: &Bvh<'_>, n: u32, max: usize) -> Vec<Vec<u32>> {
+        let mut all = vec![vec![n]];
+        let node = bvh.nodes[n as usize];
+        if !node.is_leaf() && max >= 2 {
+            let a = node.first_index;
+            for ca in cuts(bvh, a, max - 1) {
+                for cb in cuts(bvh, a + 1, max - ca.len()) {
+                    all.push([ca.clone(), cb].concat());
+                }
+            }
+        }
+        all
+    }
+
+    /// Brute force: the least cost of subtree `n` as one child (a leaf, or a node whose
+    /// children are the best of all its cuts), with its primitive count.
+    fn best_child<const W: usize>(
+        bvh: &Bvh<'_>,
+        n: u32,
+        memo: &mut std::collections::HashMap<u32, (f64, usize)>,
+    ) -> (f64, usize) {
+        if let Some(&known) = memo.get(&n) {
+            return known;
+        }
+        let node = bvh.nodes[n as usize];
+        let bounds = node_box(&node);
+        let result = if node.is_leaf() {
+            let p = node.prim_count as usize;
+            (leaf_cost(bounds, p), p)
+        } else {
+            let (as_node, prims) = best_node::<W>(bvh, n, memo);
+            let as_leaf = if prims <= COLLAPSE_MAX_LEAF {
+                leaf_cost(bounds, prims)
+            } else {
+                f64::INFINITY
+            };
+            (as_leaf.min(area_weight(bounds) * SAH_NODE + as_node), prims)
+        };
+        memo.insert(n, result);
+        result
+    }
+
+    /// Brute force: the least cost of the children of a `W`-wide node made from `n`.
+    fn best_node<const W: usize>(
+        bvh: &Bvh<'_>,
+        n: u32,
+        memo: &mut std::collections::HashMap<u32, (f64, usize)>,
+    ) -> (f64, usize) {
+        let a = bvh.nodes[n as usize].first_index;
+        let (mut best, mut prims) = (f64::INFINITY, 0);
+        for ca in cuts(bvh, a, W - 1) {
+            for cb in cuts(bvh, a + 1, W - ca.len()) {
+                let (mut cost, mut p) = (0.0, 0);
+                for &m in ca.iter().chain(&cb) {
+                    let (c, q) = best_child::<W>(bvh, m, memo);
+                    cost += c;
+                    p += q;
+                }
+                best = best.min(cost);
+                prims = p;
+            }
+        }
+        (best, prims)
+    }
+
+    /// The collapse is the cheapest of all collapses of the binary tree (every cut of every
+    /// node into at most `W` children, enumerated), and merging sibling leaves only lowers
+    /// that cost, on small random soups, 4 and 8 wide, binary leaves of 1 to 4.
+    #[test]
+    fn collapse_is_sah_optimal() {
+        fn check<const W: usize>(binary: &Bvh<'_>) {
+            let plain = OwnedWideBvh::<W>::convert(binary, false).unwrap();
+            let merged = OwnedWideBvh::<W>::convert(binary, true).unwrap();
+            let (brute, _) = best_node::<W>(binary, 0, &mut Default::default());
+            let ours = tree_cost(&plain);
+            assert!(
+                (ours - brute).abs() <= 1e-9 * brute,
+                "{W}: {ours} vs {brute}"
+            );
+            assert!(tree_cost(&merged) <= ours * (1.0 + 1e-12), "{W}");
+        }
+        let mut rng = rand_pcg::Pcg32::seed_from_u64(11);
+        for case in 0..60 {
+            let n = 2 + case % 23;
+            let mut v = || Vec3::new(rng.random(), rng.random(), rng.random());
+            let tris: Vec<[Vec3; 3]> = (0..n)
+                .map(|_| {
+                    let a = v() * 6.0;
+                    [a, a + v(), a + v()]
+                })
+                .collect();
+            let mut params = BuildQuality::Medium.params();
+            params.max_prims_per_leaf = 1 + (case % 4) as u32;
+            let binary = build_bvh_with_params(&tris, &[], params);
+            let bvh = binary.as_bvh();
+            if bvh.nodes[0].is_leaf() {
+                continue;
+            }
+            check::<4>(&bvh);
+            check::<8>(&bvh);
+        }
     }
 }
