@@ -140,8 +140,8 @@ fn to_u32(n: usize, error: BvhError) -> Result<u32, BvhError> {
 /// The SAH weights of the collapse: the cost of one wide node's box test and of one 4-lane
 /// block test, in the same unit. Measured on the bench's meshes (callgrind, phase 10 of
 /// `docs/performance.md`): a node visit takes about 50 instructions with its child
-/// handling, a block test 100 to 115, so a block counts 2 nodes; 1:3 and 1:4 gave the same
-/// trees within 0.1 % of the instructions.
+/// handling, a block test 100 to 115, so a block counts 2 nodes; weights of 1:1, 1:3 and 1:4
+/// came within 0.5 % of its instruction counts on every ray set.
 const SAH_NODE: f64 = 1.0;
 /// See [`SAH_NODE`].
 const SAH_BLOCK: f64 = 2.0;
