@@ -458,8 +458,10 @@ impl<const W: usize> OwnedWideBvh<W> {
     /// node is full), on the bench's 8-wide trees (obvhs `Medium`, binary leaves of at most
     /// 4): nodes 5 441 / 6 220 / 6 408 -> 3 804 / 4 408 / 4 562 (kitchen, sponza, bunny), lane
     /// fill 0.78 / 0.79 / 0.80 -> 0.79 / 0.80 / 0.81, 96.2 / 95.2 / 93.4 -> 87.7 / 87.2 / 86.2
-    /// bytes per triangle, and 0.7 to 3.0 % fewer instructions per query on all nine ray sets
-    /// (`docs/performance.md`, phase 10); the conversion takes about as long.
+    /// bytes per triangle, and 0.7 to 3.1 % fewer instructions per query on all nine ray sets
+    /// (`docs/performance.md`, phase 10); the conversion takes about as long. While it runs,
+    /// its tables take about 90 bytes per binary node (8 wide; 50 for 4 wide), about twice
+    /// the binary BVH itself.
     ///
     /// The binary BVH is checked first with `bvh.validate(EMPTY_SLOT as usize)`: any primitive
     /// id is accepted except [`EMPTY_SLOT`] itself (`u32::MAX`, reserved for padding), so the
