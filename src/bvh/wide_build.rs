@@ -163,10 +163,14 @@ enum Choice {
 }
 
 /// The collapse's tables, indexed by binary node: the least SAH cost of the subtree with a
-/// budget of `1 ..= W` child slots (index `k` for `k + 1` slots), and the choice giving it.
+/// budget of `1 ..= W` child slots (index `k` for `k + 1` slots), the choice giving it, the
+/// subtree's primitive count, and, for an inner node, how a wide node made from it shares
+/// its `W` slots (its first child gets `j + 1`).
 struct Plan<const W: usize> {
     cost: Vec<[f64; W]>,
     choice: Vec<[Choice; W]>,
+    prims: Vec<usize>,
+    wide_split: Vec<u8>,
 }
 
 /// The SAH cost weight of a box: its half area, in f64; a box with an infinite extent (a
@@ -240,8 +244,10 @@ impl Collapse<'_, '_> {
         let mut plan = Plan {
             cost: vec![[f64::INFINITY; W]; n],
             choice: vec![[Choice::Node; W]; n],
+            prims: vec![0; n],
+            wide_split: vec![0; n],
         };
-        let mut prims = vec![0usize; n];
+        let prims = &mut plan.prims;
         let mut done = vec![false; n];
         // Post-order: a node is pushed again, `true`, to be costed after its children.
         let mut stack = vec![(0u32, false)];
@@ -279,6 +285,7 @@ impl Collapse<'_, '_> {
                     }
                 }
             }
+            plan.wide_split[i] = split[W - 1].1;
             let as_node = area_weight(bounds) * SAH_NODE + split[W - 1].0;
             let as_leaf = if prims[i] <= COLLAPSE_MAX_LEAF {
                 leaf_cost(bounds, prims[i])
@@ -340,15 +347,10 @@ impl Collapse<'_, '_> {
                 self.expand(plan, b, k - 1 - j, parts)
             }
             Some(Choice::Leaf) => {
-                let sources = self.leaves_under(index)?;
-                let mut prims = 0usize;
-                for &leaf in &sources {
-                    prims = prims.saturating_add(self.node(leaf)?.prim_count as usize);
-                }
                 parts.push(Part::Leaf {
                     bounds: node_box(self.node(index)?),
-                    sources,
-                    prims,
+                    sources: self.leaves_under(index)?,
+                    prims: plan.prims.get(index as usize).copied().unwrap_or(0),
                 });
                 Ok(())
             }
@@ -365,20 +367,10 @@ impl Collapse<'_, '_> {
     /// one block are merged while that pays ([`merge_one_pair`]).
     fn collapse<const W: usize>(&self, plan: &Plan<W>, index: u32) -> Result<Vec<Part>, BvhError> {
         let (a, b) = self.child_indices(index)?;
-        let (Some(cost_a), Some(cost_b)) = (plan.cost.get(a as usize), plan.cost.get(b as usize))
-        else {
-            return Err(BvhError::ChildOutOfRange);
-        };
-        let mut best = (f64::INFINITY, 0usize);
-        for j in 0..W - 1 {
-            let c = cost_a[j] + cost_b[W - 2 - j];
-            if c < best.0 {
-                best = (c, j);
-            }
-        }
+        let j = usize::from(plan.wide_split.get(index as usize).copied().unwrap_or(0)).min(W - 2);
         let mut parts = Vec::with_capacity(W);
-        self.expand(plan, a, best.1, &mut parts)?;
-        self.expand(plan, b, W - 2 - best.1, &mut parts)?;
+        self.expand(plan, a, j, &mut parts)?;
+        self.expand(plan, b, W - 2 - j, &mut parts)?;
         while self.merge_leaves && merge_one_pair(&mut parts) {}
         Ok(parts)
     }
