@@ -478,6 +478,18 @@ fn planes(inv: glam::Vec3) -> ([usize; 3], [usize; 3]) {
     ([nx, 1 + ny, 2 + nz], [3 - nx, 4 - ny, 5 - nz])
 }
 
+/// A child slot index `i` of a `W`-wide node reduced into `0..W` without a branch when `W`
+/// is a power of two (`i & (W - 1)`; the walks only pass `i < W`, so it is `i` itself), so
+/// that reading the slot needs no bounds check.
+#[inline(always)]
+const fn slot_index<const W: usize>(i: u32) -> usize {
+    if W.is_power_of_two() {
+        i as usize & (W - 1)
+    } else {
+        i as usize
+    }
+}
+
 /// The stack entries a walk over a validated `W`-wide tree can need: every visit pushes at
 /// most `W - 1` children, and the pending entries are siblings of the nodes on the current
 /// path, whose depth [`WideBvh::validate`] bounds by [`MAX_TRAVERSAL_DEPTH`]:
@@ -890,7 +902,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                         // pushed in index order would pop). Inline here, not through
                         // `descend`: that cost the bench's shadow rays 10-17 % in time for
                         // the same instructions (phase 9).
-                        let first = hits.trailing_zeros() as usize;
+                        let first = slot_index::<W>(hits.trailing_zeros());
                         let rest = hits & (hits - 1);
                         if rest != 0 {
                             // SAFETY: if trusted, a validated tree's depth bound keeps
@@ -914,37 +926,40 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             }
             if !ORDERED {
                 // Take the highest pending child of the node on top, and drop the entry once
-                // it has none left.
-                loop {
-                    let Some(top) = len.checked_sub(1) else {
-                        return Ok(false);
-                    };
+                // it has none left. An entry's mask is never empty (it is pushed with a child
+                // left and dropped with its last), so `| 1` only keeps the highest-bit index
+                // defined without a branch; the mask's bits are child slots (`< W`).
+                let Some(top) = len.checked_sub(1) else {
+                    return Ok(false);
+                };
+                let p = if TRUSTED {
+                    // SAFETY: `top < len <= N`: every push went through `slot`, which kept
+                    // `len < N` before it (the caller's contract, if trusted).
+                    unsafe { stack.get_unchecked_mut(top) }
+                } else {
                     let Some(p) = stack.get_mut(top) else {
                         return Ok(false);
                     };
-                    let (index, mask) = (p.child, p.count);
-                    let Some(i) = mask.checked_ilog2() else {
-                        len = top; // never pushed: an entry always has a child left
-                        continue;
-                    };
-                    let rest = mask & !(1 << i);
-                    p.count = rest;
-                    if rest == 0 {
-                        len = top;
-                    }
-                    let node = if TRUSTED {
-                        // SAFETY: `index` is a node this walk has visited (fetched above).
-                        unsafe { self.nodes.get_unchecked(index as usize) }
-                    } else {
-                        self.nodes
-                            .get(index as usize)
-                            .ok_or(BvhError::ChildOutOfRange)?
-                    };
-                    let i = i as usize;
-                    child = node.child.get(i).copied().unwrap_or(EMPTY_CHILD);
-                    count = node.count.get(i).copied().unwrap_or(0);
-                    break;
+                    p
+                };
+                let (index, mask) = (p.child, p.count);
+                let i = (mask | 1).ilog2();
+                let rest = mask ^ (1 << i);
+                p.count = rest;
+                if rest == 0 {
+                    len = top;
                 }
+                let node = if TRUSTED {
+                    // SAFETY: `index` is a node this walk has visited (fetched above).
+                    unsafe { self.nodes.get_unchecked(index as usize) }
+                } else {
+                    self.nodes
+                        .get(index as usize)
+                        .ok_or(BvhError::ChildOutOfRange)?
+                };
+                let i = slot_index::<W>(i);
+                child = node.child.get(i).copied().unwrap_or(EMPTY_CHILD);
+                count = node.count.get(i).copied().unwrap_or(0);
                 continue;
             }
             // Pop the nearest pending child still in front of the (possibly shrunk) t_max.
