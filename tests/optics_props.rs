@@ -89,7 +89,20 @@ proptest! {
             "n1 sin_i = {}, n2 sin_t = {}", n1 as f64 * sin_i, n2 as f64 * sin_t);
         prop_assert!(dot(cross(dd, nn), tt).abs() <= 1e-6, "not coplanar");
         prop_assert!(dot(tt, nn) * dot(dd, nn) >= 0.0, "not on the far side");
-        prop_assert!((len(tt) - 1.0).abs() <= 1e-6, "|t| = {}", len(tt));
+        // |t| = 1 only up to the rounding of the inputs, which η amplifies: with
+        // k = η cos θi - cos θt (cos θi the f32 |d·n|, as refract takes it) the exact
+        // |η d + k n|² is 1 + η² (|d|² - 1) + k² (|n|² - 1) + 2 η k (cos θi - |d·n|), and each
+        // output component is rounded once more (a relative 2^-24). So the bound is derived
+        // per case (at η ≈ 3 near the critical angle the inputs' terms reach 1.1e-6).
+        let eta = n1 as f64 / n2 as f64;
+        let c = ci as f64;
+        let cos_t = (c * c + (1.0 - eta * eta) * (1.0 - c) * (1.0 + c)).max(0.0).sqrt();
+        let k = eta * c - cos_t;
+        let inputs = eta * eta * (dot(dd, dd) - 1.0).abs()
+            + k * k * (dot(nn, nn) - 1.0).abs()
+            + 2.0 * eta * k.abs() * (c - dot(dd, nn).abs()).abs();
+        let len_tol = 0.5 * inputs + 4.0 * ulp(1.0);
+        prop_assert!((len(tt) - 1.0).abs() <= len_tol, "|t| = {}, bound {}", len(tt), len_tol);
     }
 
     /// |reflect(d)| = 1 for unit d and n, to 1 ulp of the exact |D - 2(D·N)N| of the f32
