@@ -1409,7 +1409,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             return Ok(false);
         }
         // SAFETY: the caller's contract; `pre.valid` is `ray.is_valid()`.
-        unsafe { self.any_in_blocks::<TRUSTED, N>(stack, ray, blocks, |b| b.any(&pre, ray)) }
+        unsafe { self.any_in_blocks::<TRUSTED, N>(stack, ray, blocks, |b| b.any_valid(&pre, ray)) }
     }
 
     /// [`Bvh4::closest_triangle_with`] with the Möller–Trumbore test

@@ -1,7 +1,7 @@
 //! Four triangles in structure-of-arrays lanes, tested against one ray at once.
 
 use super::triangle::{
-    hit_is_finite, ray_triangle_pre, triangle_hit_with_normal, triangle_normal, Axis, WatertightRay,
+    ray_triangle_pre, triangle_hit_with_normal, triangle_normal, Axis, WatertightRay,
 };
 use crate::bvh::EMPTY_SLOT;
 use crate::{Hit, Ray};
@@ -219,33 +219,45 @@ impl Triangle4 {
     #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
     #[inline]
     pub fn any(&self, pre: &WatertightRay, ray: &Ray) -> bool {
-        if !pre.valid {
-            return false;
-        }
+        pre.valid && self.any_valid(pre, ray)
+    }
+
+    /// [`Triangle4::any`] for a `pre` known to be valid (`pre.valid`; for an invalid one the
+    /// answer is unspecified, never unsafe): the block test of the occlusion walks, which
+    /// check it once per ray.
+    #[inline(always)]
+    pub(crate) fn any_valid(&self, pre: &WatertightRay, ray: &Ray) -> bool {
         let Some(lanes) = self.lanes(pre, ray) else {
             return false;
         };
         // The fast lanes first (any order gives the same answer), then the rare f64 ones.
-        let mut fast = lanes.fast;
-        while fast != 0 {
-            let lane = fast.trailing_zeros() as usize;
-            fast &= fast - 1;
-            if self.fast_lane_exists(&lanes, lane, ray) {
-                return true;
-            }
-        }
-        lanes.fallback != 0 && self.any_fallback(lanes.fallback, pre, ray)
+        (lanes.fast != 0 && lanes.fast & self.fast_lanes_accepted(&lanes) != 0)
+            || (lanes.fallback != 0 && self.any_fallback(lanes.fallback, pre, ray))
     }
 
-    /// Exactly `self.finish(lanes, lane, pre, ray).is_some()` for a fast lane, without its
-    /// normal (no square root: the stored normal says whether it exists).
+    /// The lanes whose fast-path hit [`triangle_hit`] would accept, as a bitmask, all four at
+    /// once: for a fast lane of `lanes` (a used lane whose `t` passed `lanes`' interval test,
+    /// the same `t > t_min && t < t_max` on the same `t` and ray), bit `i` is exactly
+    /// `self.finish(lanes, i, pre, ray).is_some()`: the point `w a + u b + v c` and `u`, `v`
+    /// finite (the same IEEE operations in the same order as the scalar ending, lane by lane)
+    /// and the stored normal not NaN (it is NaN iff `triangle_normal` is `None`). Bits of
+    /// other lanes mean nothing.
     #[inline(always)]
-    fn fast_lane_exists(&self, lanes: &Lanes, lane: usize, ray: &Ray) -> bool {
-        let Some((_, tri)) = self.lane(lane) else {
-            return false;
-        };
-        // Exactly `triangle_hit(..).is_some()`: the stored normal exists iff `triangle_normal` does.
-        hit_is_finite(ray, lanes.t(lane), lanes.uvw(lane), tri) && self.lane_normal(lane).is_some()
+    fn fast_lanes_accepted(&self, lanes: &Lanes) -> u32 {
+        let (u, v, w) = (
+            lanes.ev * lanes.rcp,
+            lanes.ew * lanes.rcp,
+            lanes.eu * lanes.rcp,
+        );
+        let point = |k: Axis| row(&self.a, k) * w + row(&self.b, k) * u + row(&self.c, k) * v;
+        let finite = point(Axis::X).is_finite_mask()
+            & point(Axis::Y).is_finite_mask()
+            & point(Axis::Z).is_finite_mask()
+            & u.is_finite_mask()
+            & v.is_finite_mask();
+        let normal = |k: Axis| row(&self.n, k).is_nan_mask();
+        let no_normal = normal(Axis::X) | normal(Axis::Y) | normal(Axis::Z);
+        (finite & !no_normal).bitmask()
     }
 
     /// [`Triangle4::any`] over the lanes (bitmask `fallback`) that the scalar test finishes in
