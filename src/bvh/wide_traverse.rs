@@ -905,13 +905,12 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                         let first = slot_index::<W>(hits.trailing_zeros());
                         let rest = hits & (hits - 1);
                         if rest != 0 {
+                            // The entry's `t_entry` is not read by occlusion pops, so it is
+                            // left as it was.
                             // SAFETY: if trusted, a validated tree's depth bound keeps
                             // `len < wide_stack_size(W) <= N` (see `wide_stack_size`).
-                            *unsafe { slot::<TRUSTED, N>(stack, len) }? = Pending {
-                                child: index,
-                                count: rest,
-                                t_entry: f32::NEG_INFINITY,
-                            };
+                            let entry = unsafe { slot::<TRUSTED, N>(stack, len) }?;
+                            (entry.child, entry.count) = (index, rest);
                             len += 1;
                         }
                         child = node.child.get(first).copied().unwrap_or(EMPTY_CHILD);

@@ -189,7 +189,7 @@ impl Perm {
     /// The permutation for `kz` (0 = x, 1 = y, otherwise z), `(kx, ky)` the next two axes in
     /// cyclic order, swapped when `swap`: the one whose discriminant is `2 kz + swap`.
     #[inline]
-    fn new(kz: u8, swap: bool) -> Self {
+    const fn new(kz: u8, swap: bool) -> Self {
         match 2 * kz + swap as u8 {
             0 => Perm::Yzx,
             1 => Perm::Zyx,
@@ -202,18 +202,16 @@ impl Perm {
 
     /// `(kx, ky, kz)` as axes.
     #[inline]
-    fn axes(self) -> [Axis; 3] {
+    const fn axes(self) -> [Axis; 3] {
         use Axis::{X, Y, Z};
-        // By discriminant.
-        const AXES: [[Axis; 3]; 6] = [
-            [Y, Z, X],
-            [Z, Y, X],
-            [Z, X, Y],
-            [X, Z, Y],
-            [X, Y, Z],
-            [Y, X, Z],
-        ];
-        AXES.get(self as usize).copied().unwrap_or([X, Y, Z])
+        match self {
+            Perm::Yzx => [Y, Z, X],
+            Perm::Zyx => [Z, Y, X],
+            Perm::Zxy => [Z, X, Y],
+            Perm::Xzy => [X, Z, Y],
+            Perm::Xyz => [X, Y, Z],
+            Perm::Yxz => [Y, X, Z],
+        }
     }
 
     /// The three vertices permuted to `(kx, ky, kz)`: one branch (the same for every triangle
@@ -228,6 +226,40 @@ impl Perm {
             Perm::Zxy => [a.zxy(), b.zxy(), c.zxy()],
             Perm::Zyx => [a.zyx(), b.zyx(), c.zyx()],
         }
+    }
+}
+
+/// The permutation and axes of [`WatertightRay::new`] by `order | signs << 3`: `order` bit 0
+/// `|dx| >= |dy|`, bit 1 `|dx| >= |dz|`, bit 2 `|dy| >= |dz|`; `signs` the sign bits of
+/// `dx, dy, dz`. `kz` is the largest component, the first of equals; the permutation is the
+/// one of discriminant `2 kz + swap`, `swap` the sign of `d[kz]` ([`Perm::new`]).
+const SETUP: [(Perm, [Axis; 3]); 64] = {
+    let mut table = [(Perm::Xyz, [Axis::X, Axis::Y, Axis::Z]); 64];
+    let mut i = 0;
+    while i < 64 {
+        let (x_ge_y, x_ge_z, y_ge_z) = (i & 1 != 0, i & 2 != 0, i & 4 != 0);
+        let kz = if x_ge_y && x_ge_z {
+            0
+        } else if y_ge_z {
+            1
+        } else {
+            2
+        };
+        let swap = (i >> (3 + kz)) & 1 != 0;
+        let perm = Perm::new(kz as u8, swap);
+        table[i] = (perm, perm.axes());
+        i += 1;
+    }
+    table
+};
+
+/// Lane `k` of `v`.
+#[inline(always)]
+fn coord4(v: Vec4, k: Axis) -> f32 {
+    match k {
+        Axis::X => v.x,
+        Axis::Y => v.y,
+        Axis::Z => v.z,
     }
 }
 
@@ -249,31 +281,35 @@ impl WatertightRay {
     #[inline(never)]
     pub fn new(ray: &Ray) -> Self {
         let dir = ray.dir;
-        let dv = Vec4::new(dir.x, dir.y, dir.z, 0.0);
         // `m` is `max_abs(dir)`.
         let (valid, m) = ray.validity();
-        let (d0, m0) = if valid { (dv, m) } else { (Vec4::Z, 1.0) };
-        let sd = pow2_inv_scale(m0);
-        let d = (d0 * sd).to_array();
-        let [mx, my, mz, _] = d.map(f32::abs);
-        // Largest component (first of equals wins, as in pbrt's MaxComponentIndex).
-        let x_wins = (mx >= my) & (mx >= mz);
-        let y_wins = !x_wins & (my >= mz);
-        let kz: u8 = if x_wins {
-            0
-        } else if y_wins {
-            1
+        let (d0, m0) = if valid {
+            (Vec4::new(dir.x, dir.y, dir.z, 0.0), m)
         } else {
-            2
+            (Vec4::Z, 1.0)
         };
-        let coord = |k: u8| d.get(k as usize & 3).copied().unwrap_or(1.0);
-        let dz = coord(kz);
-        let perm = Perm::new(kz, dz < 0.0);
-        let axes = perm.axes();
-        let [kx, ky, _] = axes;
-        // Three IEEE divisions in one (the fourth lane is unused).
-        let [sx, sy, sz, _] =
-            (Vec4::new(coord(kx as u8), coord(ky as u8), 1.0, 1.0) / Vec4::splat(dz)).to_array();
+        let sd = pow2_inv_scale(m0);
+        let d = d0 * sd;
+        // The largest component (the first of equals wins, as in pbrt's MaxComponentIndex)
+        // and its sign, from one comparison of magnitudes and the sign bits: `SETUP` by
+        // `|dx| >= |dy|`, `|dx| >= |dz|`, `|dy| >= |dz|` (bits 0-2) and the signs of
+        // `dx, dy, dz` (bits 3-5). `d[kz]` is never zero (`|d[kz]|` is in `[1, 2)`), so its
+        // sign bit is `d[kz] < 0`.
+        let a = d.abs();
+        let order = Vec4::new(a.x, a.x, a.y, 0.0)
+            .cmpge(Vec4::new(a.y, a.z, a.z, 1.0))
+            .bitmask();
+        let signs = d.is_negative_bitmask() & 7;
+        let (perm, axes) = SETUP
+            .get((order | signs << 3) as usize)
+            .copied()
+            .unwrap_or((Perm::Xyz, [Axis::X, Axis::Y, Axis::Z]));
+        let [kx, ky, kz] = axes;
+        let dz = Vec4::splat(coord4(d, kz));
+        // Three IEEE divisions in one: `(d[kx], d[ky]) / d[kz]` among the first three lanes,
+        // `1 / d[kz]` in the fourth.
+        let q = d.with_w(1.0) / dz;
+        let (sx, sy, sz) = (coord4(q, kx), coord4(q, ky), q.w);
         Self {
             perm,
             axes,
