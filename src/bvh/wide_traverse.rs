@@ -1,7 +1,9 @@
 //! Traversal of whitted's wide BVHs: the per-ray slab test over `W / 4` lane groups, the
 //! front-to-back walk with its fixed stack, and the triangle-block queries.
 
-use super::aabb::{far_reciprocal, inv_dir, pads_products, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+use super::aabb::pads_products;
+use super::aabb::{far_reciprocal, inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::lanes::avx::{Avx, F8};
 use super::lanes::{Lanes, F4};
@@ -214,6 +216,7 @@ impl<const W: usize> SlabScalars<W> {
     /// the same values to the bit (test `slab_scalars_ahead_are_the_general_ones`), with
     /// fewer instructions: the rows from a table by octant, and no selects on the signs of
     /// `t_min` (`widen_min` of `t >= 0` is `t · (1 − PRUNE_MARGIN)`: for `±0` both give `±0`).
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[inline(always)]
     fn ahead(ray: &Ray) -> Self {
         let inv = inv_dir(ray.dir);
@@ -234,6 +237,7 @@ impl<const W: usize> SlabScalars<W> {
 
 /// The octant of `1 / d` (`inv`): bit `a` set when its component on axis `a` has its sign
 /// bit set (`-0.0` included), the index of [`OctantRows::TABLE`].
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[inline(always)]
 fn octant(inv: glam::Vec3) -> usize {
     let sign = |x: f32| usize::from(x.is_sign_negative());
@@ -242,8 +246,10 @@ fn octant(inv: glam::Vec3) -> usize {
 
 /// The entry and exit rows of [`planes`] for each ray octant (bit `a` set when `1 / d` has
 /// its sign bit set on axis `a`), as byte offsets in a node of width `W`.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 struct OctantRows<const W: usize>;
 
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 impl<const W: usize> OctantRows<W> {
     #[allow(clippy::type_complexity)]
     const TABLE: [([RowOffset<W>; 3], [RowOffset<W>; 3]); 8] = {
@@ -1695,6 +1701,7 @@ mod tests {
     /// `SlabScalars::ahead`, the set-up of the 8-lane walk, equals the general set-up to the
     /// bit on every ray it takes (all eight octants, ±0 components and `t_min`, random bit
     /// patterns), and `far_bound` its two-select definition on every `f32` class.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[test]
     fn slab_scalars_ahead_are_the_general_ones() {
         use crate::bvh::aabb::pad_far;
