@@ -244,11 +244,7 @@ impl Triangle4 {
     /// other lanes mean nothing.
     #[inline(always)]
     fn fast_lanes_accepted(&self, lanes: &Lanes) -> u32 {
-        let (u, v, w) = (
-            lanes.ev * lanes.rcp,
-            lanes.ew * lanes.rcp,
-            lanes.eu * lanes.rcp,
-        );
+        let (u, v, w) = lanes.uvw4();
         let point = |k: Axis| row(&self.a, k) * w + row(&self.b, k) * u + row(&self.c, k) * v;
         let finite = point(Axis::X).is_finite_mask()
             & point(Axis::Y).is_finite_mask()
@@ -530,7 +526,14 @@ impl Lanes {
         at(self.t, lane)
     }
 
-    /// Lane `lane`'s `(u, v, w) = (ev, ew, eu) / det`, as the scalar test multiplies them.
+    /// All four lanes' `(u, v, w) = (ev, ew, eu) / det`, as the scalar test multiplies them.
+    #[inline(always)]
+    fn uvw4(&self) -> (Vec4, Vec4, Vec4) {
+        (self.ev * self.rcp, self.ew * self.rcp, self.eu * self.rcp)
+    }
+
+    /// Lane `lane`'s [`Lanes::uvw4`], the same products on the lane's scalars (cheaper for
+    /// one lane than the vector products and their extraction).
     #[inline(always)]
     fn uvw(&self, lane: usize) -> (f32, f32, f32) {
         let rcp = at(self.rcp, lane);
