@@ -41,7 +41,10 @@ pub(super) fn pad_far(t: f32) -> f32 {
 #[inline]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub fn inv_dir(dir: Vec3) -> Vec3 {
-    Vec3::new(1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z)
+    // One 4-lane division (the same IEEE quotient per lane as three scalar ones): a wide
+    // walk's set-up waits on it, and the closest-hit walks run 0.7-1.3 % fewer instructions
+    // than with three divisions (docs/performance.md, phase 12).
+    (glam::Vec4::ONE / glam::Vec4::new(dir.x, dir.y, dir.z, 1.0)).truncate()
 }
 
 /// The reciprocal that far-plane distances are computed with, and whether those distances
