@@ -43,8 +43,8 @@ mod imp {
             out
         }
         #[inline(always)]
-        pub(crate) fn sub(self, b: Self) -> Self {
-            Self(unsafe { _mm_sub_ps(self.0, b.0) })
+        pub(crate) fn add(self, b: Self) -> Self {
+            Self(unsafe { _mm_add_ps(self.0, b.0) })
         }
         #[inline(always)]
         pub(crate) fn mul(self, b: Self) -> Self {
@@ -93,8 +93,8 @@ mod imp {
             self.0.to_array()
         }
         #[inline(always)]
-        pub(crate) fn sub(self, b: Self) -> Self {
-            Self(self.0 - b.0)
+        pub(crate) fn add(self, b: Self) -> Self {
+            Self(self.0 + b.0)
         }
         #[inline(always)]
         pub(crate) fn mul(self, b: Self) -> Self {
@@ -133,8 +133,8 @@ pub(crate) trait Lanes: Copy {
     fn splat_as(self, x: f32) -> Self;
     /// Writes the lanes to `out[start .. start + LANES]` (nothing past its end).
     fn store_to<const W: usize>(self, out: &mut [f32; W], start: usize);
-    /// Lane-wise `self - b`.
-    fn minus(self, b: Self) -> Self;
+    /// Lane-wise `self + b`.
+    fn plus(self, b: Self) -> Self;
     /// Lane-wise `self * b`.
     fn times(self, b: Self) -> Self;
     /// Lane-wise `if self > b { self } else { b }`.
@@ -145,7 +145,7 @@ pub(crate) trait Lanes: Copy {
     fn le_bits(self, b: Self) -> u32;
 }
 
-/// The `Lanes` methods that forward to a lane type's inherent `to_array`, `sub`, `mul`,
+/// The `Lanes` methods that forward to a lane type's inherent `to_array`, `add`, `mul`,
 /// `max_or`, `min_or` and `le_mask` (`F4` and `F8` spell them alike).
 macro_rules! forward_lane_ops {
     () => {
@@ -156,8 +156,8 @@ macro_rules! forward_lane_ops {
             }
         }
         #[inline(always)]
-        fn minus(self, b: Self) -> Self {
-            self.sub(b)
+        fn plus(self, b: Self) -> Self {
+            self.add(b)
         }
         #[inline(always)]
         fn times(self, b: Self) -> Self {
@@ -266,8 +266,8 @@ pub(crate) mod avx {
             out
         }
         #[inline(always)]
-        pub(crate) fn sub(self, b: Self) -> Self {
-            Self(unsafe { _mm256_sub_ps(self.0, b.0) })
+        pub(crate) fn add(self, b: Self) -> Self {
+            Self(unsafe { _mm256_add_ps(self.0, b.0) })
         }
         #[inline(always)]
         pub(crate) fn mul(self, b: Self) -> Self {
@@ -308,7 +308,7 @@ mod tests {
             let (fa, fb) = (F4::load(&a), F4::load(&b));
             let max = fa.max_or(fb).to_array();
             let min = fa.min_or(fb).to_array();
-            let sub = fa.sub(fb).to_array();
+            let add = fa.add(fb).to_array();
             let mul = fa.mul(fb).to_array();
             let mut le = 0;
             for i in 0..4 {
@@ -328,8 +328,8 @@ mod tests {
                     a[i],
                     b[i]
                 );
-                let (s, m) = (a[i] - b[i], a[i] * b[i]);
-                assert!(sub[i].to_bits() == s.to_bits() || (s.is_nan() && sub[i].is_nan()));
+                let (s, m) = (a[i] + b[i], a[i] * b[i]);
+                assert!(add[i].to_bits() == s.to_bits() || (s.is_nan() && add[i].is_nan()));
                 assert!(mul[i].to_bits() == m.to_bits() || (m.is_nan() && mul[i].is_nan()));
                 le |= u32::from(a[i] <= b[i]) << i;
             }
@@ -370,7 +370,7 @@ mod tests {
             };
             assert_eq!(bits(fa.max_or(fb).to_array()), halves(F4::max_or));
             assert_eq!(bits(fa.min_or(fb).to_array()), halves(F4::min_or));
-            assert_eq!(bits(fa.sub(fb).to_array()), halves(F4::sub));
+            assert_eq!(bits(fa.add(fb).to_array()), halves(F4::add));
             assert_eq!(bits(fa.mul(fb).to_array()), halves(F4::mul));
             let le = |i: usize| {
                 F4::load(&[a[i], a[i + 1], a[i + 2], a[i + 3]]).le_mask(F4::load(&[

@@ -155,7 +155,11 @@ impl<const N: usize> Default for WideStack<N> {
 /// axis, each axis splatted across a group of lanes `L` ([`F4`]; [`F8`] in [`SlabRay8`]).
 #[derive(Clone, Copy)]
 pub(crate) struct SlabRay<L, const W: usize> {
-    origin: [L; 3],
+    /// The origin negated: a plane's distance is `(row + (-o)) · inv`, the same IEEE result
+    /// as `(row - o) · inv` (IEEE 754 defines `x - y` as `x + (-y)`), but an addition can
+    /// take the node row straight from memory as its second operand, which a subtraction
+    /// of the origin cannot: six loads fewer per node (docs/performance.md, phase 12).
+    neg_origin: [L; 3],
     inv: [L; 3],
     /// The far planes' reciprocal ([`far_reciprocal`]: `1 / d` grown by [`SLAB_FAR_SCALE`]
     /// when `t_min >= 0`).
@@ -295,7 +299,7 @@ impl<L: Lanes, const W: usize> SlabRay<L, W> {
         } = s;
         let o = ray.origin;
         Self {
-            origin: [splat(o.x), splat(o.y), splat(o.z)],
+            neg_origin: [splat(-o.x), splat(-o.y), splat(-o.z)],
             inv: [splat(inv.x), splat(inv.y), splat(inv.z)],
             inv_far: [splat(inv_far.x), splat(inv_far.y), splat(inv_far.z)],
             pad_products,
@@ -343,7 +347,7 @@ impl<L: Lanes, const W: usize> SlabRay<L, W> {
             let mut t1 = self.t_min.splat_as(t_start);
             for axis in 0..3 {
                 let (Some(o), Some(inv), Some(inv_far), Some(&entry), Some(&exit)) = (
-                    self.origin.get(axis),
+                    self.neg_origin.get(axis),
                     self.inv.get(axis),
                     self.inv_far.get(axis),
                     self.entry.get(axis),
@@ -357,8 +361,8 @@ impl<L: Lanes, const W: usize> SlabRay<L, W> {
                 ) else {
                     continue;
                 };
-                let near = entry.minus(*o).times(*inv);
-                let far = exit.minus(*o).times(*inv_far);
+                let near = entry.plus(*o).times(*inv);
+                let far = exit.plus(*o).times(*inv_far);
                 t0 = near.max_or_b(t0);
                 t1 = far.min_or_b(t1);
             }

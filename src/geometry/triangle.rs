@@ -159,6 +159,11 @@ pub struct WatertightRay {
     pub(crate) sz: f32,
     /// Power of two that converts the sheared-space `t` back to units of `dir`.
     pub(crate) t_scale: f32,
+    /// The origin negated, `-o`, so that the block test ([`Triangle4`](crate::Triangle4))
+    /// forms `v - o` as `(-o) + v`: the same IEEE result (`x - y` is `x + (-y)`), with the
+    /// vertex row loaded by the addition itself. Negated here, once per ray: negated in the
+    /// block test, the compiler turns the addition back into a subtraction.
+    pub(crate) neg_origin: Vec3,
     pub(crate) valid: bool,
 }
 
@@ -317,6 +322,7 @@ impl WatertightRay {
             sy,
             sz,
             t_scale: sd,
+            neg_origin: -ray.origin,
             valid,
         }
     }
@@ -620,6 +626,7 @@ mod tests {
             sy: axis(ky) / dz,
             sz: 1.0 / dz,
             t_scale: sd,
+            neg_origin: -ray.origin,
             valid,
         }
     }

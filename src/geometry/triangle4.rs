@@ -390,15 +390,17 @@ impl Triangle4 {
     #[inline(always)]
     fn lanes(&self, pre: &WatertightRay, ray: &Ray) -> Option<Lanes> {
         let [kx, ky, kz] = pre.axes;
-        let o = &ray.origin;
+        // `-o` (`pre` is made from `ray`), its rows in the order (kx, ky, kz).
+        let o = &pre.neg_origin;
         let (ox, oy, oz) = (
             Vec4::splat(coord(o, kx)),
             Vec4::splat(coord(o, ky)),
             Vec4::splat(coord(o, kz)),
         );
         // The vertices relative to the ray origin, rows in the order (kx, ky, kz): the scalar
-        // code's `perm.apply([a - o, b - o, c - o])`.
-        let rel = |p: &[[f32; 4]; 3]| (row(p, kx) - ox, row(p, ky) - oy, row(p, kz) - oz);
+        // code's `perm.apply([a - o, b - o, c - o])`, as `(-o) + v` (the same IEEE results;
+        // the addition loads the row itself: `WatertightRay::neg_origin`).
+        let rel = |p: &[[f32; 4]; 3]| (ox + row(p, kx), oy + row(p, ky), oz + row(p, kz));
         let (pax, pay, paz) = rel(&self.a);
         let (pbx, pby, pbz) = rel(&self.b);
         let (pcx, pcy, pcz) = rel(&self.c);
