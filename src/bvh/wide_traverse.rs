@@ -1229,7 +1229,6 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         // rays per second on the three benchmark meshes (docs/performance.md, phases 6, 9).
         // The nearest candidate so far, its normal and point not yet computed (one per query).
         let mut best: Option<(&Triangle4, Deferred)> = None;
-        let mut probe = *ray;
         // SAFETY: the caller's contract; `pre.valid` is `ray.is_valid()`.
         unsafe {
             self.walk_prepared::<true, TRUSTED, N, _, _>(
@@ -1239,8 +1238,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 |pre, first, count, t_max| {
                     let leaf = Self::leaf_blocks(first, count, blocks)?;
                     for block in leaf {
-                        probe.t_max = *t_max;
-                        if let Some(d) = block.closest_deferred(pre, &probe) {
+                        if let Some(d) = block.closest_deferred(pre, ray, *t_max) {
                             *t_max = d.t;
                             best = Some((block, d));
                         }
@@ -1635,7 +1633,7 @@ mod tests {
             let o = Vec3::new(next(7) - 3.0 + 0.37, next(7) - 3.0 + 0.11, 1.0 + next(3));
             let ray = Ray::new(o, (a + e) - o);
             let pre = WatertightRay::new(&ray);
-            if let Some(d) = block.closest_deferred(&pre, &ray) {
+            if let Some(d) = block.closest_deferred(&pre, &ray, ray.t_max) {
                 reruns += d.finish(&block, &ray).is_none() as usize;
             }
             let mut stack = Bvh4Stack::new();

@@ -185,7 +185,7 @@ impl Triangle4 {
         if !pre.valid {
             return None;
         }
-        let lanes = self.lanes(pre, ray)?;
+        let lanes = self.lanes(pre, ray.t_min, ray.t_max)?;
         let mut r = *ray;
         let mut best = None;
         // The candidate lanes in lane order.
@@ -227,7 +227,7 @@ impl Triangle4 {
     /// check it once per ray.
     #[inline(always)]
     pub(crate) fn any_valid(&self, pre: &WatertightRay, ray: &Ray) -> bool {
-        let Some(lanes) = self.lanes(pre, ray) else {
+        let Some(lanes) = self.lanes(pre, ray.t_min, ray.t_max) else {
             return false;
         };
         // The fast lanes first (any order gives the same answer), then the rare f64 ones.
@@ -285,14 +285,22 @@ impl Triangle4 {
     /// reject a nearer candidate after its interval test (a degenerate triangle or a
     /// non-finite point): `finish` then returns `None`, and the caller redoes its query with
     /// `closest` (see [`Bvh4::closest_triangle_with`](crate::bvh::Bvh4::closest_triangle_with)).
+    ///
+    /// The segment is `ray`'s with its end at `t_max` (the nearest hit so far): passed apart
+    /// so that a walk does not copy its ray to shrink it.
     #[inline]
-    pub(crate) fn closest_deferred(&self, pre: &WatertightRay, ray: &Ray) -> Option<Deferred> {
+    pub(crate) fn closest_deferred(
+        &self,
+        pre: &WatertightRay,
+        ray: &Ray,
+        t_max: f32,
+    ) -> Option<Deferred> {
         if !pre.valid {
             return None;
         }
-        let lanes = self.lanes(pre, ray)?;
+        let lanes = self.lanes(pre, ray.t_min, t_max)?;
         if lanes.fallback != 0 {
-            return self.closest_deferred_fallback(pre, ray);
+            return self.closest_deferred_fallback(pre, &Ray { t_max, ..*ray });
         }
         // Only fast lanes: every `t` lies in the ray's interval, so the sequential loop keeps
         // the first lane of the smallest `t` (a later lane must be strictly nearer).
@@ -324,7 +332,7 @@ impl Triangle4 {
     #[cold]
     #[inline(never)]
     fn closest_deferred_fallback(&self, pre: &WatertightRay, ray: &Ray) -> Option<Deferred> {
-        let lanes = self.lanes(pre, ray)?;
+        let lanes = self.lanes(pre, ray.t_min, ray.t_max)?;
         let mut r = *ray;
         let mut best = None;
         let mut todo = lanes.fast | lanes.fallback;
@@ -384,13 +392,14 @@ impl Triangle4 {
     }
 
     /// The four lanes' sheared-space test, operation for operation the f32 part of
-    /// [`ray_triangle_pre`]: which lanes end on the fast path (inside, `t` in the ray's
-    /// interval) and which need the scalar test (its f64 fallback); `None` when no used lane
-    /// is either (checked before `t` is computed).
+    /// [`ray_triangle_pre`] for the ray `pre` was made from, on its segment `(t_min, t_max)`:
+    /// which lanes end on the fast path (inside, `t` in the interval) and which need the
+    /// scalar test (its f64 fallback); `None` when no used lane is either (checked before
+    /// `t` is computed).
     #[inline(always)]
-    fn lanes(&self, pre: &WatertightRay, ray: &Ray) -> Option<Lanes> {
+    fn lanes(&self, pre: &WatertightRay, t_min: f32, t_max: f32) -> Option<Lanes> {
         let [kx, ky, kz] = pre.axes;
-        // `-o` (`pre` is made from `ray`), its rows in the order (kx, ky, kz).
+        // `-o`, its rows in the order (kx, ky, kz).
         let o = &pre.neg_origin;
         let (ox, oy, oz) = (
             Vec4::splat(coord(o, kx)),
@@ -450,7 +459,7 @@ impl Triangle4 {
         let att = tt.abs();
         // Within `open`, `gate` implies equal signs.
         let gate = n3 & att.cmplt(Vec4::INFINITY) & (att.cmpge(min_pos) | tt.cmpeq(Vec4::ZERO));
-        let inside = t.cmpgt(Vec4::splat(ray.t_min)) & t.cmplt(Vec4::splat(ray.t_max));
+        let inside = t.cmpgt(Vec4::splat(t_min)) & t.cmplt(Vec4::splat(t_max));
         Some(Lanes {
             fast: open & (gate & inside).bitmask(),
             fallback: open & !gate.bitmask(),
@@ -478,7 +487,7 @@ impl Triangle4 {
     /// those it hands to the scalar test; for tests only.
     #[cfg(test)]
     fn lane_masks(&self, pre: &WatertightRay, ray: &Ray) -> (u32, u32) {
-        self.lanes(pre, ray)
+        self.lanes(pre, ray.t_min, ray.t_max)
             .map_or((0, 0), |l| (l.fast, l.fallback))
     }
 }
@@ -770,14 +779,14 @@ mod tests {
                 want.map(|(l, h)| (l, hit_bits(&h))),
                 seq.map(|(l, h)| (l, hit_bits(&h)))
             );
-            let Some(d) = block.closest_deferred(&pre, &ray) else {
+            let Some(d) = block.closest_deferred(&pre, &ray, ray.t_max) else {
                 assert!(want.is_none(), "{ray:?} {block:?}");
                 continue;
             };
             // The candidate: the first lane of the smallest t among the lanes the scalar
             // loop would reach before `triangle_hit`.
             let t_of = |lane: usize| {
-                let l = block.lanes(&pre, &ray).unwrap();
+                let l = block.lanes(&pre, ray.t_min, ray.t_max).unwrap();
                 if l.fast & (1 << lane) != 0 {
                     Some(l.t(lane))
                 } else {
