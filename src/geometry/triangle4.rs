@@ -179,6 +179,10 @@ impl Triangle4 {
     /// the cheaper routing cannot decide (an overflowing `det` of a lane outside an edge), is
     /// handed to [`ray_triangle_pre`] itself. The candidate lanes are visited in order, by
     /// their set bits. `None` for an invalid ray, a miss, or an empty block.
+    ///
+    /// `pre` must be made from a ray with `ray`'s origin and direction
+    /// (`WatertightRay::new(ray)`, as for [`ray_triangle_pre`]; the segment is `ray`'s own):
+    /// the four-lane test takes the origin from `pre`.
     #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
     #[inline]
     pub fn closest(&self, pre: &WatertightRay, ray: &Ray) -> Option<(usize, Hit)> {
@@ -202,7 +206,7 @@ impl Triangle4 {
     }
 
     /// True when `ray` hits some used lane: `closest(pre, ray).is_some()`, stopping at the
-    /// first hit.
+    /// first hit (`pre` as for [`Triangle4::closest`]).
     ///
     /// ```
     /// use whitted::{Ray, Triangle4, Vec3, WatertightRay};
