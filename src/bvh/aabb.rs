@@ -41,10 +41,18 @@ pub(super) fn pad_far(t: f32) -> f32 {
 #[inline]
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 pub fn inv_dir(dir: Vec3) -> Vec3 {
-    // One 4-lane division (the same IEEE quotient per lane as three scalar ones): a wide
-    // walk's set-up waits on it, and the closest-hit walks run 0.7-1.3 % fewer instructions
-    // than with three divisions (docs/performance.md, phase 12).
-    (glam::Vec4::ONE / glam::Vec4::new(dir.x, dir.y, dir.z, 1.0)).truncate()
+    inv_dir4(dir).into()
+}
+
+/// [`inv_dir`] as a `Vec3A` (four lanes, the fourth unused).
+///
+/// One 4-lane division (the same IEEE quotient per lane as three scalar ones): a wide walk's
+/// set-up waits on it, and the closest-hit walks run 0.7-1.3 % fewer instructions than with
+/// three divisions (docs/performance.md, phase 12). The wide walks also take the ray's
+/// octant from its sign bits in one instruction.
+#[inline(always)]
+pub(crate) fn inv_dir4(dir: Vec3) -> glam::Vec3A {
+    glam::Vec3A::ONE / glam::Vec3A::from(dir)
 }
 
 /// The reciprocal that far-plane distances are computed with, and whether those distances

@@ -2,6 +2,8 @@
 //! front-to-back walk with its fixed stack, and the triangle-block queries.
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+use super::aabb::inv_dir4;
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::aabb::pads_products;
 use super::aabb::{far_reciprocal, inv_dir, SLAB_FAR_SCALE, SLAB_FAR_SCALE_NEG};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
@@ -223,9 +225,10 @@ impl<const W: usize> SlabScalars<W> {
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[inline(always)]
     fn ahead(ray: &Ray) -> Self {
-        let inv = inv_dir(ray.dir);
+        let inv4 = inv_dir4(ray.dir);
+        let inv = inv4.into();
         let (entry, exit) = OctantRows::<W>::TABLE
-            .get(octant(inv))
+            .get(octant(inv4))
             .copied()
             .unwrap_or(OctantRows::<W>::TABLE[0]);
         Self {
@@ -239,13 +242,14 @@ impl<const W: usize> SlabScalars<W> {
     }
 }
 
-/// The octant of `1 / d` (`inv`): bit `a` set when its component on axis `a` has its sign
-/// bit set (`-0.0` included), the index of [`OctantRows::TABLE`].
+/// The octant of `1 / d` (`inv4`, [`inv_dir4`]'s `Vec3A`, whose fourth lane is not read): bit
+/// `a` set when its component on axis `a` has its sign bit set (`-0.0` included), the index
+/// of [`OctantRows::TABLE`]. One sign-mask instruction (`MOVMSKPS`) and a mask, where three
+/// scalar sign tests took 13 instructions (bunny diffuse rays, callgrind).
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[inline(always)]
-fn octant(inv: glam::Vec3) -> usize {
-    let sign = |x: f32| usize::from(x.is_sign_negative());
-    sign(inv.x) | sign(inv.y) << 1 | sign(inv.z) << 2
+fn octant(inv4: glam::Vec3A) -> usize {
+    inv4.is_negative_bitmask() as usize
 }
 
 /// The entry and exit rows of [`planes`] for each ray octant (bit `a` set when `1 / d` has
@@ -386,12 +390,20 @@ pub(crate) trait SlabTest<const W: usize>: Copy {
     /// The bitmask of the children's boxes the segment `(t_min, t_max)` (padded far end
     /// `t_far`, [`far_bound`]`(t_max)`) overlaps, and their entry distances.
     fn test(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]);
+
+    /// The instruction set the walk with this test runs in.
+    fn isa(&self) -> Isa;
 }
 
 impl<const W: usize> SlabTest<W> for SlabRay4<W> {
     #[inline(always)]
     fn test(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
         self.test_groups::<true>(node, t_far)
+    }
+
+    #[inline(always)]
+    fn isa(&self) -> Isa {
+        Isa::Baseline
     }
 }
 
@@ -405,6 +417,7 @@ pub(crate) struct SlabRay8<const W: usize> {
     /// The four-lane test, for widths that are not a multiple of 8 (the dispatch never makes
     /// a `SlabRay8` for them; for the others this is never read, and optimised away).
     quad: SlabRay4<W>,
+    avx: Avx,
 }
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
@@ -422,6 +435,7 @@ impl<const W: usize> SlabRay8<W> {
         Self {
             wide,
             quad: SlabRay4::new(ray),
+            avx,
         }
     }
 
@@ -445,6 +459,61 @@ impl<const W: usize> SlabTest<W> for SlabRay8<W> {
         }
         self.wide.test_groups::<false>(node, t_far)
     }
+
+    #[inline(always)]
+    fn isa(&self) -> Isa {
+        Isa::Avx(self.avx)
+    }
+}
+
+/// The instruction set a walk runs in ([`SlabTest::isa`]), for the set-up it makes of its
+/// leaf visitor ([`WideBvh::walk_prepared`]'s `prepare`).
+#[derive(Clone, Copy)]
+pub(crate) enum Isa {
+    /// The target's baseline: SSE2, NEON or scalar.
+    Baseline,
+    /// AVX2, which the token proves.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    Avx(Avx),
+}
+
+impl Isa {
+    /// [`WatertightRay::new`], compiled for this instruction set (see [`watertight_setup`]).
+    #[inline(always)]
+    pub(crate) fn watertight(self, ray: &Ray) -> WatertightRay {
+        match self {
+            Isa::Baseline => WatertightRay::new(ray),
+            // SAFETY: the token proves AVX and AVX2.
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Isa::Avx(avx) => unsafe { watertight_avx(avx, ray) },
+        }
+    }
+}
+
+/// [`WatertightRay::new`] for a query outside the walk (the occlusion query's set-up, made
+/// before it), compiled for AVX2 when the CPU has it: the VEX encoding's three-operand
+/// instructions spare about ten register copies of the SSE2 build. Called from the AVX walk
+/// ([`Isa::watertight`], the closest-hit query's set-up), that build also needs no
+/// `VZEROUPPER` before the call. The same IEEE operations, so the same bits (no FMA: only
+/// `avx` and `avx2` are enabled). Bench rays, callgrind: 0.8-1.1 % fewer instructions on
+/// shadow rays, 0.6-1.0 % on closest-hit rays (docs/performance.md, phase 13).
+#[inline(always)]
+fn watertight_setup(ray: &Ray) -> WatertightRay {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    if let Some(avx) = Avx::detect() {
+        // SAFETY: `detect` found AVX and AVX2 on this CPU.
+        return unsafe { watertight_avx(avx, ray) };
+    }
+    WatertightRay::new(ray)
+}
+
+/// [`WatertightRay::new`] compiled for AVX2 (see [`watertight_setup`]); the token proves the
+/// CPU has it.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[target_feature(enable = "avx,avx2")]
+#[inline(never)]
+fn watertight_avx(_: Avx, ray: &Ray) -> WatertightRay {
+    WatertightRay::setup(ray)
 }
 
 /// The per-ray set-up of a walk's leaf visitor ([`WideBvh::walk_prepared`]), made after the
@@ -701,7 +770,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             self.walk_prepared::<ORDERED, TRUSTED, N, (), _>(
                 stack,
                 ray,
-                || (),
+                |_| (),
                 |(), first, count, t_max| on_leaf(first, count, t_max),
             )
         }
@@ -730,7 +799,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         &self,
         stack: &mut WideStack<N>,
         ray: &Ray,
-        prepare: impl FnOnce() -> P,
+        prepare: impl FnOnce(Isa) -> P,
         on_leaf: F,
     ) -> Result<bool, BvhError> {
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
@@ -776,7 +845,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 stack,
                 ray,
                 SlabRay4::new(ray),
-                || (),
+                |_| (),
                 |(), first, count, t_max| on_leaf(first, count, t_max),
             )
         }
@@ -799,7 +868,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         avx: Avx,
         stack: &mut WideStack<N>,
         ray: &Ray,
-        prepare: impl FnOnce() -> P,
+        prepare: impl FnOnce(Isa) -> P,
         on_leaf: F,
     ) -> Result<bool, BvhError> {
         // SAFETY: the caller's contract.
@@ -831,7 +900,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         stack: &mut WideStack<N>,
         ray: &Ray,
         slab: S,
-        prepare: impl FnOnce() -> P,
+        prepare: impl FnOnce(Isa) -> P,
         mut on_leaf: F,
     ) -> Result<bool, BvhError> {
         let Some(root) = self.nodes.first() else {
@@ -854,7 +923,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             if hits == 0 {
                 return Ok(false);
             }
-            let p = prepare();
+            let p = prepare(slab.isa());
             if !p.usable() {
                 return Ok(false);
             }
@@ -865,7 +934,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             len = pushed;
             (p, child, count)
         } else {
-            let p = prepare();
+            let p = prepare(slab.isa());
             if !p.usable() {
                 return Ok(false);
             }
@@ -1234,7 +1303,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             self.walk_prepared::<true, TRUSTED, N, _, _>(
                 stack,
                 ray,
-                || WatertightRay::new(ray),
+                |isa| isa.watertight(ray),
                 |pre, first, count, t_max| {
                     let leaf = Self::leaf_blocks(first, count, blocks)?;
                     for block in leaf {
@@ -1277,7 +1346,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 stack,
                 ray,
                 blocks,
-                || WatertightRay::new(ray),
+                |isa| isa.watertight(ray),
                 |pre, block, probe| block.closest(pre, probe),
             )
         }
@@ -1298,7 +1367,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         stack: &mut WideStack<N>,
         ray: &Ray,
         blocks: &[Triangle4],
-        prepare: impl FnOnce() -> P,
+        prepare: impl FnOnce(Isa) -> P,
         mut closest: impl FnMut(&P, &Triangle4, &Ray) -> Option<(usize, Hit)>,
     ) -> Result<Option<(u32, Hit)>, BvhError> {
         let mut best: Option<(u32, Hit)> = None;
@@ -1411,7 +1480,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         // Before the walk: made after the root's box test, as the closest-hit query does, it
         // cost 1.0-3.6 % more instructions on the bench's shadow rays, which nearly all enter
         // the root (docs/performance.md, phase 9).
-        let pre = WatertightRay::new(ray);
+        let pre = watertight_setup(ray);
         if !pre.valid {
             return Ok(false);
         }
@@ -1466,7 +1535,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 stack,
                 ray,
                 blocks,
-                || Valid(ray.is_valid()),
+                |_| Valid(ray.is_valid()),
                 |_, block, probe| block.closest_fast_valid(probe),
             )
         }
@@ -1740,7 +1809,7 @@ mod tests {
             );
             assert_eq!((general.entry, general.exit), (ahead.entry, ahead.exit));
             taken += 1;
-            octants[octant(general.inv)] += 1;
+            octants[octant(general.inv.into())] += 1;
         }
         assert!(
             taken > 20_000 && octants.iter().all(|&n| n > 1_000),

@@ -285,6 +285,13 @@ impl WatertightRay {
     // more than the call (callgrind, bunny closest-hit).
     #[inline(never)]
     pub fn new(ray: &Ray) -> Self {
+        Self::setup(ray)
+    }
+
+    /// [`WatertightRay::new`] inline, for builds of it for other instruction sets (the wide
+    /// BVH's occlusion query compiles one for AVX2).
+    #[inline(always)]
+    pub(crate) fn setup(ray: &Ray) -> Self {
         let dir = ray.dir;
         // `m` is `max_abs(dir)`.
         let (valid, m) = ray.validity();
