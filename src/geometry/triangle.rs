@@ -289,7 +289,7 @@ impl WatertightRay {
     }
 
     /// [`WatertightRay::new`] inline, for builds of it for other instruction sets (the wide
-    /// BVH's occlusion query compiles one for AVX2).
+    /// BVH queries call an AVX2 build when the CPU has it).
     #[inline(always)]
     pub(crate) fn setup(ray: &Ray) -> Self {
         let dir = ray.dir;
