@@ -179,10 +179,17 @@ impl Triangle4 {
         let s = sub(splat(ray.origin), a);
         let u = dot(s, p) * inv;
         let u_ok = u.cmpge(Vec4::ZERO) & u.cmple(Vec4::ONE);
+        // Most blocks have no lane left here: skip `q`, `v` and their tests for them
+        // (`whitted-mt` on the bench's rays: 0.3-3.3 % fewer instructions; docs/performance.md,
+        // phase 13). The lanes that go on are tested exactly as before.
+        let early = used & det_ok & u_ok;
+        if early.bitmask() == 0 {
+            return None;
+        }
         let q = cross(s, e1);
         let v = dot(d, q) * inv;
         let v_ok = v.cmpge(Vec4::ZERO) & (u + v).cmple(Vec4::ONE);
-        let candidates = (used & det_ok & u_ok & v_ok).bitmask();
+        let candidates = (early & v_ok).bitmask();
         if candidates == 0 {
             return None;
         }
