@@ -179,9 +179,10 @@ impl Triangle4 {
         let s = sub(splat(ray.origin), a);
         let u = dot(s, p) * inv;
         let u_ok = u.cmpge(Vec4::ZERO) & u.cmple(Vec4::ONE);
-        // Most blocks have no lane left here: skip `q`, `v` and their tests for them
-        // (`whitted-mt` on the bench's rays: 0.3-3.3 % fewer instructions; docs/performance.md,
-        // phase 13). The lanes that go on are tested exactly as before.
+        // Many blocks have no lane left here (18-35 % of those the bench's bunny rays test):
+        // skip `q`, `v` and their tests for them (`whitted-mt`: up to 3.3 % fewer
+        // instructions; docs/performance.md, phase 13). The lanes that go on are tested
+        // exactly as before.
         let early = used & det_ok & u_ok;
         if early.bitmask() == 0 {
             return None;
