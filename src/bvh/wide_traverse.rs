@@ -1769,6 +1769,46 @@ mod tests {
         }
     }
 
+    /// The AVX2 build of the watertight set-up (`watertight_avx`, what the queries call on
+    /// CPUs that have AVX2) equals `WatertightRay::new` to the bit, field by field, on rays
+    /// of special values (±0, subnormals, infinities, NaN, the extremes) and random bit
+    /// patterns, valid or not.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[test]
+    fn watertight_avx_is_watertight_new_bit_for_bit() {
+        let Some(avx) = Avx::detect() else {
+            return;
+        };
+        let bits = |p: &WatertightRay| {
+            let f = [
+                p.sx,
+                p.sy,
+                p.sz,
+                p.t_scale,
+                p.neg_origin.x,
+                p.neg_origin.y,
+                p.neg_origin.z,
+            ];
+            (p.perm, p.axes, f.map(f32::to_bits), p.valid)
+        };
+        let mut pick = special_values(0x6a09_e667_f3bc_c908u64);
+        let mut next = xorshift(0xbb67_ae85_84ca_a73bu64);
+        let mut random = move || f32::from_bits((next() >> 32) as u32);
+        let mut valid = 0u32;
+        for i in 0..100_000u32 {
+            let mut any = |k: u32| if (i + k) % 3 == 0 { random() } else { pick() };
+            let v = |a: &mut dyn FnMut(u32) -> f32| Vec3::new(a(1), a(2), a(3));
+            let (origin, dir) = (v(&mut any), v(&mut any));
+            let ray = Ray::segment(origin, dir, any(4), any(5));
+            let want = WatertightRay::new(&ray);
+            // SAFETY: `detect` found AVX and AVX2.
+            let got = unsafe { watertight_avx(avx, &ray) };
+            assert_eq!(bits(&got), bits(&want), "{ray:?}");
+            valid += u32::from(want.valid);
+        }
+        assert!(valid > 10_000, "{valid}");
+    }
+
     /// `SlabScalars::ahead`, the set-up of the 8-lane walk, equals the general set-up to the
     /// bit on every ray it takes (all eight octants, ±0 components and `t_min`, random bit
     /// patterns), and `far_bound` its two-select definition on every `f32` class.
