@@ -31,6 +31,8 @@ mod aabb;
 mod build;
 mod lanes;
 mod node;
+#[cfg(feature = "obvhs")]
+mod occlusion_order;
 mod traverse;
 mod validate;
 #[cfg(feature = "obvhs")]
@@ -43,6 +45,8 @@ pub use aabb::{inv_dir, ray_aabb, SLAB_FAR_SCALE};
 #[cfg(feature = "obvhs")]
 pub use build::{build_bvh, BuildQuality, OwnedBvh};
 pub use node::{BvhError, BvhNode, MAX_TRAVERSAL_DEPTH};
+#[cfg(feature = "obvhs")]
+pub use occlusion_order::{OCCLUSION_BLOCK_COST, OCCLUSION_NODE_COST};
 pub(crate) use traverse::closest_step;
 pub use traverse::{Bvh, PRUNE_MARGIN};
 #[cfg(feature = "obvhs")]

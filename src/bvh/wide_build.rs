@@ -688,7 +688,9 @@ pub type WideBuilder<const W: usize> =
 /// Builds a 4-wide BVH over triangles and spheres: obvhs's binary build of `quality`
 /// ([`build_bvh`](crate::bvh::build_bvh): same primitive ids, same primitives left out) with
 /// at most [`BVH4_LEAF_PRIMS`] (4) primitives per binary leaf instead of the preset's 8, then
-/// [`OwnedBvh4::from_bvh`]. [`build_bvh4_with_params`] takes any other parameters.
+/// [`OwnedBvh4::from_bvh`], its children ordered for occlusion rays
+/// ([`OwnedWideBvh::order_for_occlusion_of`]). [`build_bvh4_with_params`] takes any other
+/// parameters.
 ///
 /// Why 4: a binary leaf of 5 to 8 primitives always costs two block tests; with at most 4
 /// the tree keeps the split between them and the collapse still merges small sibling leaves.
@@ -785,7 +787,9 @@ fn build_wide_with_params<const W: usize>(
 ) -> OwnedWideBvh<W> {
     let binary = build_bvh_with_params(triangles, spheres, params);
     // build_bvh's trees pass validation (ids < u32::MAX, depth bounded by its fallback).
-    OwnedWideBvh::from_bvh(&binary.as_bvh()).unwrap_or_default()
+    let mut wide = OwnedWideBvh::from_bvh(&binary.as_bvh()).unwrap_or_default();
+    wide.order_for_occlusion_of(triangles, spheres);
+    wide
 }
 
 #[cfg(test)]

@@ -713,9 +713,10 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// The walk behind [`Bvh4::visit_leaves_with`], whose `on_leaf` may fail: its error ends
     /// the walk and is returned (a leaf whose range is malformed, say). `ORDERED == false`
     /// (occlusion queries, which stop at any blocker and never shrink `t_max`) skips sorting
-    /// the children by entry distance: of a node's hit children it visits the first (lowest
-    /// index), then the others from the highest index down, depth first, keeping one stack
-    /// entry per node for them (the node and a mask of the children left); it does not drop
+    /// the children by entry distance: it visits a node's hit children in slot order, depth
+    /// first (the order `OwnedWideBvh::order_for_occlusion` chooses, in the trees whitted
+    /// builds), keeping one stack entry per node for them (the node and a mask of the
+    /// children left); it does not drop
     /// pending children when `on_leaf` shrinks `t_max` either (the boxes of their children
     /// are still tested against the shrunk segment).
     ///
@@ -975,10 +976,9 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 let (hits, t_entry) = slab.test(node, t_far);
                 if hits != 0 {
                     if !ORDERED {
-                        // Occlusion: no order needed; descend into the first and push the
-                        // rest as one entry, this node and the mask of its children still to
-                        // visit (the pop takes them highest index first, as single entries
-                        // pushed in index order would pop). Inline here, not through
+                        // Occlusion: slot order; descend into the first and push the rest as
+                        // one entry, this node and the mask of its children still to visit
+                        // (the pop takes them lowest slot first). Inline here, not through
                         // `descend`: that cost the bench's shadow rays 10-17 % in time for
                         // the same instructions (phase 9).
                         let first = slot_index::<W>(hits.trailing_zeros());
@@ -1003,10 +1003,11 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 }
             }
             if !ORDERED {
-                // Take the highest pending child of the node on top, and drop the entry once
-                // it has none left. An entry's mask is never empty (it is pushed with a child
-                // left and dropped with its last), so `| 1` only keeps the highest-bit index
-                // defined without a branch; the mask's bits are child slots (`< W`).
+                // Take the lowest pending child of the node on top (slot order, which
+                // `OwnedWideBvh::order_for_occlusion` makes the RTSAH order), and drop the
+                // entry once it has none left. An entry's mask is never empty (it is pushed
+                // with a child left and dropped with its last); the mask's bits are child
+                // slots (`< W`).
                 let Some(top) = len.checked_sub(1) else {
                     return Ok(false);
                 };
@@ -1021,8 +1022,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                     p
                 };
                 let (index, mask) = (p.child, p.count);
-                let i = (mask | 1).ilog2();
-                let rest = mask ^ (1 << i);
+                let i = mask.trailing_zeros();
+                let rest = mask & mask.wrapping_sub(1);
                 p.count = rest;
                 if rest == 0 {
                     len = top;
@@ -2069,21 +2070,18 @@ mod tests {
         assert!(shrunk > 1_000 && blocked > 3_000, "{shrunk} {blocked}");
     }
 
-    /// Occlusion walks visit a node's hit children depth first, the first (lowest index) hit
-    /// child, then the others from the highest index down, in both builds of the walk: the
-    /// order of a recursive reference walk, up to the first blocker.
+    /// Occlusion walks visit a node's hit children depth first in slot order, in both builds
+    /// of the walk: the order of a recursive reference walk, up to the first blocker.
     #[cfg(feature = "obvhs")]
     #[test]
-    fn occlusion_walks_visit_the_first_hit_child_then_the_others_highest_first() {
+    fn occlusion_walks_visit_hit_children_in_slot_order() {
         fn reference(bvh: &Bvh8<'_>, ray: &Ray, node: u32, out: &mut Vec<(u32, u32)>) {
             let n = &bvh.nodes[node as usize];
             let (mask, _) = SlabRay4::<8>::new(ray).test(n, far_bound(ray.t_max));
             if mask == 0 {
                 return;
             }
-            let first = mask.trailing_zeros() as usize;
-            let rest = (0..8).rev().filter(|&i| i != first && mask >> i & 1 == 1);
-            for i in core::iter::once(first).chain(rest) {
+            for i in (0..8).filter(|&i| mask >> i & 1 == 1) {
                 match n.count[i] {
                     0 => reference(bvh, ray, n.child[i], out),
                     count => out.push((n.child[i], count)),

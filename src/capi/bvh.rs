@@ -312,8 +312,10 @@ mod build {
         // A panic must not unwind into C (it would abort the host): report it instead.
         let built = std::panic::catch_unwind(|| {
             let owned = build_scene_bvh(tris, sph, quality);
-            let wide = OwnedBvh8::from_bvh(&owned.as_bvh()).ok().map(|b8| {
+            let wide = OwnedBvh8::from_bvh(&owned.as_bvh()).ok().map(|mut b8| {
                 let corners: std::vec::Vec<_> = tris.iter().map(|t| [t.a, t.b, t.c]).collect();
+                let balls: std::vec::Vec<_> = sph.iter().map(|s| (s.center, s.radius)).collect();
+                b8.order_for_occlusion_of(&corners, &balls);
                 let blocks = b8.triangle_blocks(&corners);
                 (b8, blocks)
             });

@@ -155,8 +155,11 @@ impl OwnedScene {
         self.bvh8 = None;
         if self.wide_bvh {
             // build_scene_bvh's trees always convert (valid, ids < u32::MAX, depth bounded).
-            if let Ok(wide) = OwnedBvh8::from_bvh(&bvh.as_bvh()) {
+            if let Ok(mut wide) = OwnedBvh8::from_bvh(&bvh.as_bvh()) {
                 let tris: Vec<[Vec3; 3]> = self.triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
+                let spheres: Vec<(Vec3, f32)> =
+                    self.spheres.iter().map(|s| (s.center, s.radius)).collect();
+                wide.order_for_occlusion_of(&tris, &spheres);
                 let blocks = wide.triangle_blocks(&tris);
                 self.bvh8 = Some((wide, blocks));
             }
