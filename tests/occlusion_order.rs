@@ -269,6 +269,6 @@ fn shadow_rays_from_a_closed_surface_test_fewer_primitives() {
     assert_eq!(b1, b2);
     assert!(b1 > 1_000, "{b1} blocked");
     eprintln!("primitive tests: slot order {before}, RTSAH order {after}");
-    // 35 148 against 33 220 (-5.5 %) when written.
+    // 35 148 against 33 329 (-5.2 %) when written.
     assert!(after * 100 < before * 97, "{after} vs {before}");
 }

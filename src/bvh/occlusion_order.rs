@@ -19,10 +19,13 @@ use glam::Vec3;
 /// The cost of one wide node's box test in [`OwnedWideBvh::order_for_occlusion`]'s model.
 pub const OCCLUSION_NODE_COST: f32 = 1.0;
 
-/// The cost of one 4-lane block test against [`OCCLUSION_NODE_COST`]: measured, the watertight
-/// block test of an occlusion walk runs 87 instructions where a node visit runs 31 (bench,
-/// bunny shadow rays, callgrind; `docs/performance.md`, phase 14).
-pub const OCCLUSION_BLOCK_COST: f32 = 2.8;
+/// The cost of one 4-lane block test against [`OCCLUSION_NODE_COST`]. The watertight block
+/// test of an occlusion walk runs 87 instructions where a node visit runs 31 (2.8×; bench,
+/// bunny shadow rays, callgrind), but a block's 208 bytes miss the cache more often than a
+/// node's rows (phase 11: three quarters of the walk's missed lines are blocks). Measured
+/// (`docs/performance.md`, phase 14): from 4 to 8 the bench's shadow rays run within 1 % of
+/// the same instructions on all three meshes; at 2.8 the bunny's run 5 % more, at 2 its 9 %.
+pub const OCCLUSION_BLOCK_COST: f32 = 4.0;
 
 /// A child's occlusion probability and expected search cost, given that a ray enters its box.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,7 +75,7 @@ impl<const W: usize> OwnedWideBvh<W> {
     ///   children (the search tests the likeliest blocker per unit of cost first); equal keys
     ///   keep their slot order.
     ///
-    /// Against the plain slot order, the bench's shadow rays run 7.4 / 3.6 / 2.4 % fewer
+    /// Against the plain slot order, the bench's shadow rays run 11.8 / 5.0 / 2.3 % fewer
     /// instructions (bunny, sponza, kitchen; `docs/performance.md`, phase 14); closest-hit
     /// rays, which visit children nearest first whatever their slots, change by under 1.3 %.
     ///
