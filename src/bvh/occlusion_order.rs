@@ -12,8 +12,8 @@
 //!
 //! [`WideBvh::occluded_triangles_with`]: crate::bvh::WideBvh::occluded_triangles_with
 
-use super::wide_build::OwnedWideBvh;
-use super::wide_node::{WideNode, EMPTY_CHILD, EMPTY_SLOT};
+use super::wide_build::{half_area, Box3, OwnedWideBvh};
+use super::wide_node::{WideNode, EMPTY_SLOT};
 use glam::Vec3;
 
 /// The cost of one wide node's box test in [`OwnedWideBvh::order_for_occlusion`]'s model.
@@ -36,11 +36,11 @@ struct Occlusion {
     cost: f32,
 }
 
-/// Surface area of the box `(lo, hi)`, at least the smallest positive normal `f32` (so that a
-/// flat or point box still divides).
-fn box_area(lo: Vec3, hi: Vec3) -> f32 {
-    let d = (hi - lo).max(Vec3::ZERO);
-    (2.0 * (d.x * d.y + d.y * d.z + d.z * d.x)).max(f32::MIN_POSITIVE)
+/// Surface area of the box `(lo, hi)` (an inverted axis counts as flat), at least the smallest
+/// positive normal `f32` (so that a flat or point box still divides).
+fn box_area((lo, hi): Box3) -> f32 {
+    let hi = Vec3::from(hi).max(Vec3::from(lo)).to_array();
+    (2.0 * half_area((lo, hi))).max(f32::MIN_POSITIVE)
 }
 
 /// Hit probability of a convex body of surface area `inner` inside a convex box of surface area
@@ -169,14 +169,13 @@ impl<const W: usize> OwnedWideBvh<W> {
         let mut n = 0;
         let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
         for i in 0..W {
-            let (child, count) = (node.child[i], node.count[i]);
-            if count == 0 && child == EMPTY_CHILD {
+            if node.is_empty(i) {
                 continue;
             }
-            let clo = Vec3::new(node.min[0][i], node.min[1][i], node.min[2][i]);
-            let chi = Vec3::new(node.max[0][i], node.max[1][i], node.max[2][i]);
-            (lo, hi) = (lo.min(clo), hi.max(chi));
-            let area = box_area(clo, chi);
+            let (child, count) = (node.child[i], node.count[i]);
+            let b = node.child_box(i);
+            (lo, hi) = (lo.min(b.0.into()), hi.max(b.1.into()));
+            let area = box_area(b);
             let unknown = Occlusion {
                 alpha: 0.0,
                 cost: OCCLUSION_NODE_COST,
@@ -211,14 +210,11 @@ impl<const W: usize> OwnedWideBvh<W> {
         }
         let used = used.get(..n).unwrap_or(&[]);
         // Decreasing alpha / cost; a stable sort keeps equal keys in slot order.
-        let mut order = [0usize; W];
-        for (j, o) in order.iter_mut().enumerate() {
-            *o = j;
-        }
+        let mut order: [usize; W] = core::array::from_fn(|j| j);
         let order = order.get_mut(..n).unwrap_or(&mut []);
         let key = |j: usize| used.get(j).map_or(0.0, |&(_, _, s)| s.alpha / s.cost);
         order.sort_by(|&a, &b| key(b).total_cmp(&key(a)));
-        let node_area = box_area(lo, hi);
+        let node_area = box_area((lo.to_array(), hi.to_array()));
         let mut reach = 1.0f32;
         let mut cost = OCCLUSION_NODE_COST;
         let mut out = WideNode::<W>::EMPTY;
@@ -229,12 +225,8 @@ impl<const W: usize> OwnedWideBvh<W> {
             let p = conditional_hit(area, node_area);
             cost += reach * p * s.cost;
             reach *= 1.0 - p * s.alpha;
-            for a in 0..3 {
-                out.min[a][j] = node.min[a][i];
-                out.max[a][j] = node.max[a][i];
-            }
-            out.child[j] = node.child[i];
-            out.count[j] = node.count[i];
+            let (clo, chi) = node.child_box(i);
+            out.set_child(j, clo, chi, node.child[i], node.count[i]);
         }
         (
             out,

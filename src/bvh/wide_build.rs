@@ -90,7 +90,7 @@ pub type OwnedBvh4 = OwnedWideBvh<4>;
 pub type OwnedBvh8 = OwnedWideBvh<8>;
 
 /// An axis-aligned box as `(min, max)` corners, copied exactly from binary nodes.
-type Box3 = ([f32; 3], [f32; 3]);
+pub(super) type Box3 = ([f32; 3], [f32; 3]);
 
 /// One child of a wide node while it is being collapsed.
 enum Part {
@@ -113,7 +113,7 @@ fn node_box(node: &BvhNode) -> Box3 {
 }
 
 /// Half the surface area of a box, `xy + yz + zx` (the SAH's hit-probability weight).
-fn half_area((lo, hi): Box3) -> f32 {
+pub(super) fn half_area((lo, hi): Box3) -> f32 {
     let d = Vec3::from(hi) - Vec3::from(lo);
     d.x * d.y + d.y * d.z + d.z * d.x
 }

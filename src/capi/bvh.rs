@@ -210,8 +210,8 @@ mod build {
     };
     use super::super::trace_types::{WtSphere, WtTriangle};
     use super::{WtBvh, WtBvhNode};
-    use crate::bvh::{BuildQuality, OwnedBvh8};
-    use crate::trace::{build_scene_bvh, Sphere, Triangle};
+    use crate::bvh::BuildQuality;
+    use crate::trace::{build_scene_bvh, scene_bvh8_from, Sphere, Triangle};
 
     /// How much build time `wt_bvh_build` spends for traversal speed: one of the
     /// `WT_BUILD_QUALITY_*` constants (obvhs's `BvhBuildParams` presets).
@@ -312,13 +312,7 @@ mod build {
         // A panic must not unwind into C (it would abort the host): report it instead.
         let built = std::panic::catch_unwind(|| {
             let owned = build_scene_bvh(tris, sph, quality);
-            let wide = OwnedBvh8::from_bvh(&owned.as_bvh()).ok().map(|mut b8| {
-                let corners: std::vec::Vec<_> = tris.iter().map(|t| [t.a, t.b, t.c]).collect();
-                let balls: std::vec::Vec<_> = sph.iter().map(|s| (s.center, s.radius)).collect();
-                b8.order_for_occlusion_of(&corners, &balls);
-                let blocks = b8.triangle_blocks(&corners);
-                (b8, blocks)
-            });
+            let wide = scene_bvh8_from(&owned, tris, sph);
             WtBvh { owned, wide }
         });
         match built {

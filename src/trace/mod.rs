@@ -42,6 +42,8 @@ pub use options::{AmbientMode, SelfOcclusion, Termination, TraceOptions, MAX_DEP
 pub use owned::OwnedScene;
 pub use sampler::Sampler;
 #[cfg(feature = "obvhs")]
+pub(crate) use scene::scene_bvh8_from;
+#[cfg(feature = "obvhs")]
 pub use scene::{build_scene_bvh, build_scene_bvh4, build_scene_bvh8};
 pub use scene::{
     AreaLight, Features, Light, Plane, PreparedScene, Scene, SceneBvh4, SceneBvh8, SceneWideBvh,

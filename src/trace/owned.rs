@@ -1,8 +1,8 @@
 //! Host side (feature `obvhs`): a scene that owns its data and its obvhs-built BVH.
 
 use super::{
-    build_scene_bvh, AreaLight, Background, Light, Material, Plane, Scene, SceneBvh8, Sphere,
-    Triangle, NO_MEDIUM,
+    build_scene_bvh, scene_bvh8_from, AreaLight, Background, Light, Material, Plane, Scene,
+    SceneBvh8, Sphere, Triangle, NO_MEDIUM,
 };
 use crate::bvh::{BuildQuality, OwnedBvh, OwnedBvh8};
 use crate::Triangle4;
@@ -155,14 +155,7 @@ impl OwnedScene {
         self.bvh8 = None;
         if self.wide_bvh {
             // build_scene_bvh's trees always convert (valid, ids < u32::MAX, depth bounded).
-            if let Ok(mut wide) = OwnedBvh8::from_bvh(&bvh.as_bvh()) {
-                let tris: Vec<[Vec3; 3]> = self.triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
-                let spheres: Vec<(Vec3, f32)> =
-                    self.spheres.iter().map(|s| (s.center, s.radius)).collect();
-                wide.order_for_occlusion_of(&tris, &spheres);
-                let blocks = wide.triangle_blocks(&tris);
-                self.bvh8 = Some((wide, blocks));
-            }
+            self.bvh8 = scene_bvh8_from(&bvh, &self.triangles, &self.spheres);
         }
         self.bvh = Some(bvh);
     }

@@ -564,9 +564,40 @@ fn build_scene_wide<const W: usize>(
     quality: crate::bvh::BuildQuality,
     build: crate::bvh::WideBuilder<W>,
 ) -> (crate::bvh::OwnedWideBvh<W>, std::vec::Vec<Triangle4>) {
-    let tris: std::vec::Vec<[Vec3; 3]> = triangles.iter().map(|t| [t.a, t.b, t.c]).collect();
-    let sph: std::vec::Vec<(Vec3, f32)> = spheres.iter().map(|s| (s.center, s.radius)).collect();
+    let (tris, sph) = corners_and_balls(triangles, spheres);
     let owned = build(&tris, &sph, quality);
     let blocks = owned.triangle_blocks(&tris);
     (owned, blocks)
+}
+
+/// The 8-wide BVH converted from a scene's binary one ([`build_scene_bvh`]'s, same ids), its
+/// children ordered for occlusion rays, with its blocks: what [`OwnedScene::build`] and
+/// `wt_bvh_build` keep beside the binary BVH. `None` if the conversion fails, which
+/// `build_scene_bvh`'s trees never make it do.
+///
+/// [`OwnedScene::build`]: crate::trace::OwnedScene::build
+#[cfg(feature = "obvhs")]
+pub(crate) fn scene_bvh8_from(
+    bvh: &crate::bvh::OwnedBvh,
+    triangles: &[Triangle],
+    spheres: &[Sphere],
+) -> Option<(crate::bvh::OwnedBvh8, std::vec::Vec<Triangle4>)> {
+    let mut wide = crate::bvh::OwnedBvh8::from_bvh(&bvh.as_bvh()).ok()?;
+    let (tris, sph) = corners_and_balls(triangles, spheres);
+    wide.order_for_occlusion_of(&tris, &sph);
+    let blocks = wide.triangle_blocks(&tris);
+    Some((wide, blocks))
+}
+
+/// The scene's primitives as the `bvh` builders take them: triangle corners, sphere centres
+/// and radii.
+#[cfg(feature = "obvhs")]
+fn corners_and_balls(
+    triangles: &[Triangle],
+    spheres: &[Sphere],
+) -> (std::vec::Vec<[Vec3; 3]>, std::vec::Vec<(Vec3, f32)>) {
+    (
+        triangles.iter().map(|t| [t.a, t.b, t.c]).collect(),
+        spheres.iter().map(|s| (s.center, s.radius)).collect(),
+    )
 }
