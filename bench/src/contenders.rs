@@ -61,9 +61,32 @@ impl<const W: usize> Contender for WhittedWide<'_, W> {
     }
 
     fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {
+        if self.fast {
+            self.closest_loop::<true>(rays, out)
+        } else {
+            self.closest_loop::<false>(rays, out)
+        }
+    }
+
+    fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
+        if self.fast {
+            self.occluded_loop::<true>(rays, out)
+        } else {
+            self.occluded_loop::<false>(rays, out)
+        }
+    }
+}
+
+impl<const W: usize> WhittedWide<'_, W> {
+    /// The closest-hit loop of one triangle test (`FAST`: Möller–Trumbore), a function of
+    /// its own for each: with both tests in one loop, the code of one changed the other's
+    /// register allocation (0.4-0.9 % of the watertight queries' instructions moved with an
+    /// edit of the Möller–Trumbore path alone; docs/performance.md, phase 15).
+    #[inline(never)]
+    fn closest_loop<const FAST: bool>(&self, rays: &[Ray], out: &mut [Nearest]) {
         let mut stack = Bvh8Stack::new();
         for (ray, o) in rays.iter().zip(out) {
-            let hit = if self.fast {
+            let hit = if FAST {
                 self.bvh
                     .closest_triangle_fast_with(&mut stack, ray, self.blocks)
             } else {
@@ -76,10 +99,12 @@ impl<const W: usize> Contender for WhittedWide<'_, W> {
         }
     }
 
-    fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
+    /// The occlusion loop of one triangle test, as [`WhittedWide::closest_loop`].
+    #[inline(never)]
+    fn occluded_loop<const FAST: bool>(&self, rays: &[Ray], out: &mut [bool]) {
         let mut stack = Bvh8Stack::new();
         for (ray, o) in rays.iter().zip(out) {
-            let hit = if self.fast {
+            let hit = if FAST {
                 self.bvh
                     .occluded_triangles_fast_with(&mut stack, ray, self.blocks)
             } else {
