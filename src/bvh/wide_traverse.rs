@@ -1298,25 +1298,73 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         // at the first leaf instead, it sat on the path to that leaf: 3-8 % fewer closest-hit
         // rays per second on the three benchmark meshes (docs/performance.md, phases 6, 9).
         // The nearest candidate so far, its normal and point not yet computed (one per query).
-        let mut best: Option<(&Triangle4, Deferred)> = None;
+        let mut best = None;
         // SAFETY: the caller's contract; `pre.valid` is `ray.is_valid()`.
+        unsafe {
+            self.closest_deferred_in_blocks::<TRUSTED, N, _>(
+                stack,
+                ray,
+                blocks,
+                &mut best,
+                |isa| isa.watertight(ray),
+                |pre, block, t_max| block.closest_deferred(pre, ray, t_max),
+            )
+        }?;
+        Self::finish_deferred(best, ray, || {
+            self.closest_triangle_exact(stack, ray, blocks)
+        })
+    }
+
+    /// The nearest candidate of `blocks` along `ray`, its normal and point not yet computed,
+    /// into `best` (`None` when called): each block of a leaf reached tested by
+    /// `deferred(&p, block, t_max)` (its nearest candidate on `ray`'s segment ending at
+    /// `t_max`, the nearest candidate so far), `p` the query's set-up made by `prepare` after
+    /// the root's box test (the walk ends if it is not usable). The walk of the closest-hit
+    /// block queries ([`Bvh4::closest_triangle_with`], [`Bvh4::closest_triangle_fast_with`]),
+    /// which [`WideBvh::finish_deferred`] ends.
+    ///
+    /// # Safety
+    /// [`WideBvh::walk_prepared`]'s.
+    #[inline(always)]
+    unsafe fn closest_deferred_in_blocks<'b, const TRUSTED: bool, const N: usize, P: Prepared>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &'b [Triangle4],
+        best: &mut Option<(&'b Triangle4, Deferred)>,
+        prepare: impl FnOnce(Isa) -> P,
+        mut deferred: impl FnMut(&P, &Triangle4, f32) -> Option<Deferred>,
+    ) -> Result<(), BvhError> {
+        // SAFETY: the caller's contract.
         unsafe {
             self.walk_prepared::<true, TRUSTED, N, _, _>(
                 stack,
                 ray,
-                |isa| isa.watertight(ray),
-                |pre, first, count, t_max| {
+                prepare,
+                move |p, first, count, t_max| {
                     let leaf = Self::leaf_blocks(first, count, blocks)?;
                     for block in leaf {
-                        if let Some(d) = block.closest_deferred(pre, ray, *t_max) {
+                        if let Some(d) = deferred(p, block, *t_max) {
                             *t_max = d.t;
-                            best = Some((block, d));
+                            *best = Some((block, d));
                         }
                     }
                     Ok(false)
                 },
             )
         }?;
+        Ok(())
+    }
+
+    /// The hit and primitive id of the nearest candidate `best` of
+    /// [`WideBvh::closest_deferred_in_blocks`] on `ray`, or `exact()` (the query redone
+    /// finishing every candidate) if the finishing rejects it.
+    #[inline(always)]
+    fn finish_deferred(
+        best: Option<(&Triangle4, Deferred)>,
+        ray: &Ray,
+        exact: impl FnOnce() -> Result<Option<(u32, Hit)>, BvhError>,
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
         let Some((block, d)) = best else {
             return Ok(None);
         };
@@ -1327,8 +1375,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             ))),
             // The nearest candidate is one triangle_hit rejects (a degenerate triangle or a
             // non-finite point), which may have hidden a farther hit: redo the query finishing
-            // every candidate at once, exactly as Triangle4::closest does.
-            None => self.closest_triangle_exact(stack, ray, blocks),
+            // every candidate at once, exactly as the block's sequential test does.
+            None => exact(),
         }
     }
 
@@ -1358,7 +1406,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// `t_max` is the nearest hit so far), `p` the query's set-up made by `prepare` after the
     /// root's box test (the walk ends if it is not usable): the walk of the block queries
     /// that finish every candidate ([`WideBvh::closest_triangle_exact`],
-    /// [`Bvh4::closest_triangle_fast_with`]).
+    /// [`WideBvh::closest_triangle_fast_exact`]).
     ///
     /// # Safety
     /// [`WideBvh::walk_prepared`]'s.
@@ -1529,10 +1577,36 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         blocks: &[Triangle4],
     ) -> Result<Option<(u32, Hit)>, BvhError> {
         // The validity test after the root's box test, as the watertight set-up
-        // (`closest_triangle_with`).
+        // (`closest_triangle_with`), and the ending deferred to the nearest candidate.
+        let mut best = None;
         // SAFETY: the caller's contract; the walk goes on only for a valid ray.
         unsafe {
-            self.closest_in_blocks::<TRUSTED, N, _>(
+            self.closest_deferred_in_blocks::<TRUSTED, N, _>(
+                stack,
+                ray,
+                blocks,
+                &mut best,
+                |_| Valid(ray.is_valid()),
+                move |_, block, t_max| block.closest_fast_deferred(ray, t_max),
+            )
+        }?;
+        Self::finish_deferred(best, ray, || {
+            self.closest_triangle_fast_exact(stack, ray, blocks)
+        })
+    }
+
+    /// [`Bvh4::closest_triangle_fast_with`] finishing every candidate at once
+    /// ([`Triangle4::closest_fast`]): the rare path when the deferred winner is rejected.
+    #[cold]
+    pub(crate) fn closest_triangle_fast_exact<const N: usize>(
+        &self,
+        stack: &mut WideStack<N>,
+        ray: &Ray,
+        blocks: &[Triangle4],
+    ) -> Result<Option<(u32, Hit)>, BvhError> {
+        // SAFETY: not trusted: every index is checked.
+        unsafe {
+            self.closest_in_blocks::<false, N, _>(
                 stack,
                 ray,
                 blocks,
@@ -1724,6 +1798,64 @@ mod tests {
         }
         eprintln!("{reruns} re-runs, {hits} hits");
         // The re-run path must actually have run, or the test proves nothing about it.
+        assert!(
+            reruns > 100 && hits > 10_000,
+            "{reruns} re-runs, {hits} hits"
+        );
+    }
+
+    /// [`deferred_closest_hit_equals_exact_with_degenerate_candidates`] for the
+    /// Möller–Trumbore queries: the deferred ending equals finishing every candidate
+    /// ([`WideBvh::closest_triangle_fast_exact`]) and the sequential scalar loop of
+    /// `ray_triangle_fast`, with slivers (collinear, so `det` is rounding noise) in front of
+    /// a wall and rays aimed at them.
+    #[test]
+    fn deferred_fast_closest_hit_equals_exact_with_degenerate_candidates() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move |n: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % n) as f32
+        };
+        let (mut reruns, mut hits) = (0, 0);
+        for _ in 0..20_000 {
+            let a = Vec3::new(next(8) - 4.0, next(8) - 4.0, -4.0 - next(4));
+            let e = Vec3::new(next(5) - 2.0, next(5) - 2.0, next(3) - 1.0);
+            let sliver = [a, a + e * 3.0, a + e];
+            let z = a.z - 3.0;
+            let wall = [
+                Vec3::new(-50.0, -50.0, z),
+                Vec3::new(50.0, -50.0, z),
+                Vec3::new(0.0, 50.0, z),
+            ];
+            let tris = [sliver, wall];
+            let block = Triangle4::new(&[(0, sliver), (1, wall)]);
+            let mut root = Bvh4Node::EMPTY;
+            root.set_child(0, [-60.0, -60.0, -60.0], [60.0, 60.0, 60.0], 0, 4);
+            let nodes = [root];
+            let bvh = Bvh4::new(&nodes, &[0, 1, EMPTY_SLOT, EMPTY_SLOT]);
+            let o = Vec3::new(next(7) - 3.0 + 0.37, next(7) - 3.0 + 0.11, 1.0 + next(3));
+            let ray = Ray::new(o, (a + e * (1.0 + next(4) * 0.25)) - o);
+            if let Some(d) = block.closest_fast_deferred(&ray, ray.t_max) {
+                reruns += d.finish(&block, &ray).is_none() as usize;
+            }
+            let mut stack = Bvh4Stack::new();
+            let got = bvh.closest_triangle_fast_with(&mut stack, &ray, &[block]);
+            let exact = bvh.closest_triangle_fast_exact(&mut stack, &ray, &[block]);
+            assert_eq!(got, exact, "{ray:?}");
+            let mut r = ray;
+            let mut want = None;
+            for (id, &[x, y, w]) in tris.iter().enumerate() {
+                if let Some(h) = crate::ray_triangle_fast(&r, x, y, w) {
+                    r.t_max = h.t;
+                    want = Some((id as u32, h));
+                }
+            }
+            assert_eq!(got, Ok(want), "{ray:?}");
+            hits += want.is_some() as usize;
+        }
+        eprintln!("{reruns} re-runs, {hits} hits");
         assert!(
             reruns > 100 && hits > 10_000,
             "{reruns} re-runs, {hits} hits"

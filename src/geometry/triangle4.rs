@@ -323,12 +323,7 @@ impl Triangle4 {
                 (lane, t) = (l, tl);
             }
         }
-        Some(Deferred {
-            lane,
-            t,
-            uvw: lanes.uvw(lane),
-            hit: None,
-        })
+        Some(Deferred::pending(lane, t, lanes.uvw(lane)))
     }
 
     /// [`Triangle4::closest_deferred`] for a block with some lane on the f64 path: the
@@ -507,6 +502,18 @@ pub(crate) struct Deferred {
 }
 
 impl Deferred {
+    /// A candidate of a fast lane, finished later by [`Deferred::finish`] from its
+    /// barycentrics `uvw` (`(u, v, w)`, as [`triangle_hit`] takes them).
+    #[inline(always)]
+    pub(crate) fn pending(lane: usize, t: f32, uvw: (f32, f32, f32)) -> Self {
+        Self {
+            lane,
+            t,
+            uvw,
+            hit: None,
+        }
+    }
+
     /// The hit [`Triangle4::closest`] reports for this lane of `block` (the block that made
     /// the candidate), for a `ray` whose interval contains `t`; `None` if [`triangle_hit`]
     /// rejects it.
@@ -562,7 +569,7 @@ impl Lanes {
 
 /// Lane `lane & 3` of `v`.
 #[inline(always)]
-fn at(v: Vec4, lane: usize) -> f32 {
+pub(super) fn at(v: Vec4, lane: usize) -> f32 {
     let [x, y, z, w] = v.to_array();
     [x, y, z, w].get(lane & 3).copied().unwrap_or(x)
 }

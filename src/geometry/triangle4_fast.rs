@@ -3,6 +3,7 @@
 
 use super::ray::in_interval;
 use super::triangle::{hit_is_finite, triangle_hit_with_normal};
+use super::triangle4::{at, Deferred};
 use crate::{Hit, Ray, Triangle4};
 use glam::{Vec3, Vec4};
 
@@ -13,9 +14,19 @@ struct FastLanes {
     /// Used lanes with `det` non-zero and finite (so with finite vertices), `0 <= u <= 1`,
     /// `v >= 0` and `u + v <= 1`.
     candidates: u32,
-    t: [f32; 4],
-    u: [f32; 4],
-    v: [f32; 4],
+    t: Vec4,
+    u: Vec4,
+    v: Vec4,
+}
+
+impl FastLanes {
+    /// Lane `lane`'s `t` and barycentrics `(u, v, w)`, `w = 1 - u - v` as the scalar test
+    /// computes it.
+    #[inline(always)]
+    fn lane(&self, lane: usize) -> (f32, (f32, f32, f32)) {
+        let (u, v) = (at(self.u, lane), at(self.v, lane));
+        (at(self.t, lane), (u, v, 1.0 - u - v))
+    }
 }
 
 /// `(x, y, z)` of a structure-of-arrays coordinate block, one `Vec4` (four lanes) each.
@@ -127,17 +138,13 @@ impl Triangle4 {
         while todo != 0 {
             let lane = todo.trailing_zeros() as usize;
             todo &= todo - 1;
-            let (Some((_, tri)), Some(&t), Some(&u), Some(&v)) = (
-                self.lane(lane),
-                lanes.t.get(lane),
-                lanes.u.get(lane),
-                lanes.v.get(lane),
-            ) else {
+            let Some((_, tri)) = self.lane(lane) else {
                 continue;
             };
+            let (t, uvw) = lanes.lane(lane);
             // Exactly `triangle_hit(..).is_some()`: the stored normal exists iff
             // `triangle_normal` does.
-            if hit_is_finite(ray, t, (u, v, 1.0 - u - v), tri) && self.lane_normal(lane).is_some() {
+            if hit_is_finite(ray, t, uvw, tri) && self.lane_normal(lane).is_some() {
                 return true;
             }
         }
@@ -148,12 +155,47 @@ impl Triangle4 {
     /// interval, the stored normal, the point `w a + u b + v c` with `w = 1 - u - v`.
     #[inline(always)]
     fn finish_fast(&self, lanes: &FastLanes, lane: usize, ray: &Ray) -> Option<Hit> {
-        let (&t, &u, &v) = (lanes.t.get(lane)?, lanes.u.get(lane)?, lanes.v.get(lane)?);
+        let (t, uvw) = lanes.lane(lane);
         if !in_interval(ray, t) {
             return None;
         }
         let (_, tri) = self.lane(lane)?;
-        triangle_hit_with_normal(ray, t, (u, v, 1.0 - u - v), tri, self.lane_normal(lane))
+        triangle_hit_with_normal(ray, t, uvw, tri, self.lane_normal(lane))
+    }
+
+    /// The nearest candidate of `ray` among the used lanes with the Möller–Trumbore test:
+    /// [`Triangle4::closest_fast`] with its scalar ending (normal and point) deferred to
+    /// [`Deferred::finish`], as [`Triangle4::closest_deferred`] does for the watertight test,
+    /// so that a closest-hit query computes one normal and one point instead of one per
+    /// candidate that shrinks `t_max`. The candidate is the first lane of the smallest `t` in
+    /// the interval `(ray.t_min, t_max)`: what the sequential loop keeps unless it would
+    /// reject a nearer lane after the interval test (a degenerate triangle or a non-finite
+    /// point), when `finish` returns `None` and the caller redoes its query with
+    /// `closest_fast` (see
+    /// [`Bvh4::closest_triangle_fast_with`](crate::bvh::Bvh4::closest_triangle_fast_with)).
+    /// For a valid `ray` (the block queries check it once per ray).
+    #[inline(always)]
+    pub(crate) fn closest_fast_deferred(&self, ray: &Ray, t_max: f32) -> Option<Deferred> {
+        let lanes = self.fast_lanes(ray)?;
+        // The scalar interval test on all four lanes: `t > t_min && t < t_max`.
+        let inside = lanes.t.cmpgt(Vec4::splat(ray.t_min)) & lanes.t.cmplt(Vec4::splat(t_max));
+        let mut todo = lanes.candidates & inside.bitmask();
+        if todo == 0 {
+            return None;
+        }
+        let mut lane = todo.trailing_zeros() as usize;
+        let mut t = at(lanes.t, lane);
+        todo &= todo - 1;
+        while todo != 0 {
+            let l = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            let tl = at(lanes.t, l);
+            if tl < t {
+                (lane, t) = (l, tl);
+            }
+        }
+        let (_, uvw) = lanes.lane(lane);
+        Some(Deferred::pending(lane, t, uvw))
     }
 
     /// The four lanes of `ray_triangle_fast` up to its interval test, for a valid `ray`;
@@ -197,9 +239,9 @@ impl Triangle4 {
         let t = dot(e2, q) * inv;
         Some(FastLanes {
             candidates,
-            t: t.to_array(),
-            u: u.to_array(),
-            v: v.to_array(),
+            t,
+            u,
+            v,
         })
     }
 }
