@@ -221,14 +221,11 @@ impl Triangle4 {
         let s = sub(splat(ray.origin), a);
         let u = dot(s, p) * inv;
         let u_ok = u.cmpge(Vec4::ZERO) & u.cmple(Vec4::ONE);
-        // Many blocks have no lane left here (18-35 % of those the bench's bunny rays test):
-        // skip `q`, `v` and their tests for them (`whitted-mt`: up to 3.3 % fewer
-        // instructions; docs/performance.md, phase 13). The lanes that go on are tested
-        // exactly as before.
+        // No return here when no lane is left (18-35 % of the blocks the bench's bunny rays
+        // test): that skipped `q`, `v` and their tests (3.6 % fewer instructions), but its
+        // branch, taken or not at random, cost more than they do: without it `whitted-mt`
+        // runs the bunny's rays 4-7 % faster (docs/performance.md, phase 15).
         let early = used & det_ok & u_ok;
-        if early.bitmask() == 0 {
-            return None;
-        }
         let q = cross(s, e1);
         let v = dot(d, q) * inv;
         let v_ok = v.cmpge(Vec4::ZERO) & (u + v).cmple(Vec4::ONE);
