@@ -1310,9 +1310,19 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 |pre, block, t_max| block.closest_deferred(pre, ray, t_max),
             )
         }?;
-        Self::finish_deferred(best, ray, || {
-            self.closest_triangle_exact(stack, ray, blocks)
-        })
+        let Some((block, d)) = best else {
+            return Ok(None);
+        };
+        match d.finish(block, ray) {
+            Some(hit) => Ok(Some((
+                block.ids.get(d.lane).copied().unwrap_or(EMPTY_SLOT),
+                hit,
+            ))),
+            // The nearest candidate is one triangle_hit rejects (a degenerate triangle or a
+            // non-finite point), which may have hidden a farther hit: redo the query finishing
+            // every candidate at once, exactly as the block's sequential test does.
+            None => self.closest_triangle_exact(stack, ray, blocks),
+        }
     }
 
     /// The nearest candidate of `blocks` along `ray`, its normal and point not yet computed,
@@ -1321,7 +1331,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// `t_max`, the nearest candidate so far), `p` the query's set-up made by `prepare` after
     /// the root's box test (the walk ends if it is not usable). The walk of the closest-hit
     /// block queries ([`Bvh4::closest_triangle_with`], [`Bvh4::closest_triangle_fast_with`]),
-    /// which [`WideBvh::finish_deferred`] ends.
+    /// which then finish the candidate ([`Deferred::finish`]).
     ///
     /// # Safety
     /// [`WideBvh::walk_prepared`]'s.
@@ -1354,30 +1364,6 @@ impl<'a, const W: usize> WideBvh<'a, W> {
             )
         }?;
         Ok(())
-    }
-
-    /// The hit and primitive id of the nearest candidate `best` of
-    /// [`WideBvh::closest_deferred_in_blocks`] on `ray`, or `exact()` (the query redone
-    /// finishing every candidate) if the finishing rejects it.
-    #[inline(always)]
-    fn finish_deferred(
-        best: Option<(&Triangle4, Deferred)>,
-        ray: &Ray,
-        exact: impl FnOnce() -> Result<Option<(u32, Hit)>, BvhError>,
-    ) -> Result<Option<(u32, Hit)>, BvhError> {
-        let Some((block, d)) = best else {
-            return Ok(None);
-        };
-        match d.finish(block, ray) {
-            Some(hit) => Ok(Some((
-                block.ids.get(d.lane).copied().unwrap_or(EMPTY_SLOT),
-                hit,
-            ))),
-            // The nearest candidate is one triangle_hit rejects (a degenerate triangle or a
-            // non-finite point), which may have hidden a farther hit: redo the query finishing
-            // every candidate at once, exactly as the block's sequential test does.
-            None => exact(),
-        }
     }
 
     /// [`Bvh4::closest_triangle_with`] finishing every candidate at once
@@ -1590,9 +1576,19 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 move |_, block, t_max| block.closest_fast_deferred(ray, t_max),
             )
         }?;
-        Self::finish_deferred(best, ray, || {
-            self.closest_triangle_fast_exact(stack, ray, blocks)
-        })
+        let Some((block, d)) = best else {
+            return Ok(None);
+        };
+        match d.finish(block, ray) {
+            Some(hit) => Ok(Some((
+                block.ids.get(d.lane).copied().unwrap_or(EMPTY_SLOT),
+                hit,
+            ))),
+            // The nearest candidate is one triangle_hit rejects (a degenerate triangle or a
+            // non-finite point), which may have hidden a farther hit: redo the query finishing
+            // every candidate at once, exactly as the block's sequential test does.
+            None => self.closest_triangle_fast_exact(stack, ray, blocks),
+        }
     }
 
     /// [`Bvh4::closest_triangle_fast_with`] finishing every candidate at once
