@@ -618,6 +618,29 @@ unsafe fn segment<const TRUSTED: bool, const N: usize>(
     }
 }
 
+/// The ending of a deferred closest-hit query ([`WideBvh::closest_deferred_in_blocks`]):
+/// `Ok(None)` without a candidate, else the primitive id and hit of the nearest candidate
+/// `$best` on `$ray`, or `$redo` if the ending rejects it. That is a degenerate triangle or a
+/// non-finite point, which may have hidden a farther hit; `$redo` is the query finishing every
+/// candidate at once, exactly as the block's sequential test does. A macro, so that each query
+/// has it written out: a function taking the redo as a closure cost the watertight queries
+/// 0.3-0.6 % more instructions, one returning an `Option` for the caller to redo 2.2 %
+/// (docs/performance.md, phase 15).
+macro_rules! finish_deferred {
+    ($best:expr, $ray:expr, $redo:expr) => {{
+        let Some((block, d)) = $best else {
+            return Ok(None);
+        };
+        match d.finish(block, $ray) {
+            Some(hit) => Ok(Some((
+                block.ids.get(d.lane).copied().unwrap_or(EMPTY_SLOT),
+                hit,
+            ))),
+            None => $redo,
+        }
+    }};
+}
+
 impl<'a, const W: usize> WideBvh<'a, W> {
     /// Borrows `nodes` and `primitive_indices` (no check: see [`WideBvh::validate`]).
     ///
@@ -1310,19 +1333,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 |pre, block, t_max| block.closest_deferred(pre, ray, t_max),
             )
         }?;
-        let Some((block, d)) = best else {
-            return Ok(None);
-        };
-        match d.finish(block, ray) {
-            Some(hit) => Ok(Some((
-                block.ids.get(d.lane).copied().unwrap_or(EMPTY_SLOT),
-                hit,
-            ))),
-            // The nearest candidate is one triangle_hit rejects (a degenerate triangle or a
-            // non-finite point), which may have hidden a farther hit: redo the query finishing
-            // every candidate at once, exactly as the block's sequential test does.
-            None => self.closest_triangle_exact(stack, ray, blocks),
-        }
+        finish_deferred!(best, ray, self.closest_triangle_exact(stack, ray, blocks))
     }
 
     /// The nearest candidate of `blocks` along `ray`, its normal and point not yet computed,
@@ -1331,7 +1342,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// `t_max`, the nearest candidate so far), `p` the query's set-up made by `prepare` after
     /// the root's box test (the walk ends if it is not usable). The walk of the closest-hit
     /// block queries ([`Bvh4::closest_triangle_with`], [`Bvh4::closest_triangle_fast_with`]),
-    /// which then finish the candidate ([`Deferred::finish`]).
+    /// which then finish the candidate (`finish_deferred!`).
     ///
     /// # Safety
     /// [`WideBvh::walk_prepared`]'s.
@@ -1576,19 +1587,11 @@ impl<'a, const W: usize> WideBvh<'a, W> {
                 move |_, block, t_max| block.closest_fast_deferred(ray, t_max),
             )
         }?;
-        let Some((block, d)) = best else {
-            return Ok(None);
-        };
-        match d.finish(block, ray) {
-            Some(hit) => Ok(Some((
-                block.ids.get(d.lane).copied().unwrap_or(EMPTY_SLOT),
-                hit,
-            ))),
-            // The nearest candidate is one triangle_hit rejects (a degenerate triangle or a
-            // non-finite point), which may have hidden a farther hit: redo the query finishing
-            // every candidate at once, exactly as the block's sequential test does.
-            None => self.closest_triangle_fast_exact(stack, ray, blocks),
-        }
+        finish_deferred!(
+            best,
+            ray,
+            self.closest_triangle_fast_exact(stack, ray, blocks)
+        )
     }
 
     /// [`Bvh4::closest_triangle_fast_with`] finishing every candidate at once
@@ -1739,13 +1742,36 @@ mod tests {
         }
     }
 
-    /// The deferred closest hit equals the exact one (every candidate finished) and brute
-    /// force, also when the nearest candidate is a degenerate triangle that the finishing
-    /// rejects: exactly collinear triangles in front of a valid one, rays aimed at a point of
-    /// the collinear segment (the sheared f32 edge functions then often accept the sliver).
-    #[test]
-    fn deferred_closest_hit_equals_exact_with_degenerate_candidates() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
+    /// One block test's closest-hit queries, for [`check_deferred_with_slivers`].
+    struct DeferredCase {
+        /// The xorshift seed of the cases.
+        seed: u64,
+        /// An exactly collinear triangle from a vertex `a` and a small-integer step `e`.
+        sliver: fn(Vec3, Vec3) -> [Vec3; 3],
+        /// The point a ray aims at, on the sliver's line, from `a`, `e` and a random
+        /// integer in `0..4`.
+        aim: fn(Vec3, Vec3, f32) -> Vec3,
+        /// Whether the block's deferred candidate is one its ending rejects (`None`: no
+        /// candidate).
+        rejected: fn(&Triangle4, &Ray) -> Option<bool>,
+        /// The query, and the query finishing every candidate.
+        query: BlockQuery,
+        exact: BlockQuery,
+        /// The scalar test, looped over the triangles in order as the reference.
+        scalar: fn(&Ray, Vec3, Vec3, Vec3) -> Option<Hit>,
+    }
+
+    type BlockQuery =
+        fn(&Bvh4<'_>, &mut Bvh4Stack, &Ray, &[Triangle4]) -> Result<Option<(u32, Hit)>, BvhError>;
+
+    /// The deferred closest hit of `case` equals the exact one (every candidate finished) and
+    /// the sequential scalar loop on 20 000 rays, also when the nearest candidate is a
+    /// degenerate triangle that the finishing rejects: exactly collinear triangles in front
+    /// of a valid one, rays aimed at a point of the collinear segment (the f32 arithmetic
+    /// then often accepts the sliver). The re-run path must run more than 100 times, or the
+    /// test proves nothing about it.
+    fn check_deferred_with_slivers(case: DeferredCase) {
+        let mut state = case.seed;
         let mut next = move |n: u64| {
             state ^= state << 13;
             state ^= state >> 7;
@@ -1754,10 +1780,9 @@ mod tests {
         };
         let (mut reruns, mut hits) = (0, 0);
         for _ in 0..20_000 {
-            // A degenerate (exactly collinear, small integers) triangle and a valid one behind.
             let a = Vec3::new(next(8) - 4.0, next(8) - 4.0, -4.0 - next(4));
             let e = Vec3::new(next(5) - 2.0, next(5) - 2.0, next(3) - 1.0);
-            let sliver = [a, a + e, a + e * 2.0];
+            let sliver = (case.sliver)(a, e);
             let z = a.z - 3.0;
             let wall = [
                 Vec3::new(-50.0, -50.0, z),
@@ -1771,20 +1796,16 @@ mod tests {
             let nodes = [root];
             let bvh = Bvh4::new(&nodes, &[0, 1, EMPTY_SLOT, EMPTY_SLOT]);
             let o = Vec3::new(next(7) - 3.0 + 0.37, next(7) - 3.0 + 0.11, 1.0 + next(3));
-            let ray = Ray::new(o, (a + e) - o);
-            let pre = WatertightRay::new(&ray);
-            if let Some(d) = block.closest_deferred(&pre, &ray, ray.t_max) {
-                reruns += d.finish(&block, &ray).is_none() as usize;
-            }
+            let ray = Ray::new(o, (case.aim)(a, e, next(4)) - o);
+            reruns += ((case.rejected)(&block, &ray) == Some(true)) as usize;
             let mut stack = Bvh4Stack::new();
-            let got = bvh.closest_triangle_with(&mut stack, &ray, &[block]);
-            let exact = bvh.closest_triangle_exact(&mut stack, &ray, &[block]);
+            let got = (case.query)(&bvh, &mut stack, &ray, &[block]);
+            let exact = (case.exact)(&bvh, &mut stack, &ray, &[block]);
             assert_eq!(got, exact, "{ray:?}");
-            // Brute force with the scalar test.
             let mut r = ray;
             let mut want = None;
             for (id, &[x, y, w]) in tris.iter().enumerate() {
-                if let Some(h) = crate::ray_triangle(&r, x, y, w) {
+                if let Some(h) = (case.scalar)(&r, x, y, w) {
                     r.t_max = h.t;
                     want = Some((id as u32, h));
                 }
@@ -1793,69 +1814,47 @@ mod tests {
             hits += want.is_some() as usize;
         }
         eprintln!("{reruns} re-runs, {hits} hits");
-        // The re-run path must actually have run, or the test proves nothing about it.
         assert!(
             reruns > 100 && hits > 10_000,
             "{reruns} re-runs, {hits} hits"
         );
     }
 
-    /// [`deferred_closest_hit_equals_exact_with_degenerate_candidates`] for the
-    /// Möller–Trumbore queries: the deferred ending equals finishing every candidate
-    /// ([`WideBvh::closest_triangle_fast_exact`]) and the sequential scalar loop of
-    /// `ray_triangle_fast`, with slivers (collinear, so `det` is rounding noise) in front of
-    /// a wall and rays aimed at them.
+    /// [`check_deferred_with_slivers`] for the watertight queries (the sheared f32 edge
+    /// functions accept slivers).
+    #[test]
+    fn deferred_closest_hit_equals_exact_with_degenerate_candidates() {
+        check_deferred_with_slivers(DeferredCase {
+            seed: 0x2545_f491_4f6c_dd1d,
+            sliver: |a, e| [a, a + e, a + e * 2.0],
+            aim: |a, e, _| a + e,
+            rejected: |block, ray| {
+                let pre = WatertightRay::new(ray);
+                let d = block.closest_deferred(&pre, ray, ray.t_max)?;
+                Some(d.finish(block, ray).is_none())
+            },
+            query: |bvh, stack, ray, blocks| bvh.closest_triangle_with(stack, ray, blocks),
+            exact: |bvh, stack, ray, blocks| bvh.closest_triangle_exact(stack, ray, blocks),
+            scalar: crate::ray_triangle,
+        });
+    }
+
+    /// [`check_deferred_with_slivers`] for the Möller–Trumbore queries (`det` of a sliver is
+    /// rounding noise, often not zero).
     #[test]
     fn deferred_fast_closest_hit_equals_exact_with_degenerate_candidates() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move |n: u64| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state % n) as f32
-        };
-        let (mut reruns, mut hits) = (0, 0);
-        for _ in 0..20_000 {
-            let a = Vec3::new(next(8) - 4.0, next(8) - 4.0, -4.0 - next(4));
-            let e = Vec3::new(next(5) - 2.0, next(5) - 2.0, next(3) - 1.0);
-            let sliver = [a, a + e * 3.0, a + e];
-            let z = a.z - 3.0;
-            let wall = [
-                Vec3::new(-50.0, -50.0, z),
-                Vec3::new(50.0, -50.0, z),
-                Vec3::new(0.0, 50.0, z),
-            ];
-            let tris = [sliver, wall];
-            let block = Triangle4::new(&[(0, sliver), (1, wall)]);
-            let mut root = Bvh4Node::EMPTY;
-            root.set_child(0, [-60.0, -60.0, -60.0], [60.0, 60.0, 60.0], 0, 4);
-            let nodes = [root];
-            let bvh = Bvh4::new(&nodes, &[0, 1, EMPTY_SLOT, EMPTY_SLOT]);
-            let o = Vec3::new(next(7) - 3.0 + 0.37, next(7) - 3.0 + 0.11, 1.0 + next(3));
-            let ray = Ray::new(o, (a + e * (1.0 + next(4) * 0.25)) - o);
-            if let Some(d) = block.closest_fast_deferred(&ray, ray.t_max) {
-                reruns += d.finish(&block, &ray).is_none() as usize;
-            }
-            let mut stack = Bvh4Stack::new();
-            let got = bvh.closest_triangle_fast_with(&mut stack, &ray, &[block]);
-            let exact = bvh.closest_triangle_fast_exact(&mut stack, &ray, &[block]);
-            assert_eq!(got, exact, "{ray:?}");
-            let mut r = ray;
-            let mut want = None;
-            for (id, &[x, y, w]) in tris.iter().enumerate() {
-                if let Some(h) = crate::ray_triangle_fast(&r, x, y, w) {
-                    r.t_max = h.t;
-                    want = Some((id as u32, h));
-                }
-            }
-            assert_eq!(got, Ok(want), "{ray:?}");
-            hits += want.is_some() as usize;
-        }
-        eprintln!("{reruns} re-runs, {hits} hits");
-        assert!(
-            reruns > 100 && hits > 10_000,
-            "{reruns} re-runs, {hits} hits"
-        );
+        check_deferred_with_slivers(DeferredCase {
+            seed: 0x9e37_79b9_7f4a_7c15,
+            sliver: |a, e| [a, a + e * 3.0, a + e],
+            aim: |a, e, k| a + e * (1.0 + k * 0.25),
+            rejected: |block, ray| {
+                let d = block.closest_fast_deferred(ray, ray.t_max)?;
+                Some(d.finish(block, ray).is_none())
+            },
+            query: |bvh, stack, ray, blocks| bvh.closest_triangle_fast_with(stack, ray, blocks),
+            exact: |bvh, stack, ray, blocks| bvh.closest_triangle_fast_exact(stack, ray, blocks),
+            scalar: crate::ray_triangle_fast,
+        });
     }
 
     /// Hit children are visited nearest first, ties in child order, whatever their number:
