@@ -38,6 +38,7 @@ mod validate;
 #[cfg(feature = "obvhs")]
 mod wide_build;
 mod wide_node;
+mod wide_packet;
 mod wide_traverse;
 mod wide_validate;
 
@@ -55,6 +56,7 @@ pub use wide_build::{
     WideBuilder, BVH4_LEAF_PRIMS,
 };
 pub use wide_node::{Bvh4Node, Bvh8Node, WideNode, BVH4_WIDTH, EMPTY_CHILD, EMPTY_SLOT};
+pub use wide_packet::{Bvh8PacketStack, WidePacketStack};
 pub use wide_traverse::{
     wide_stack_size, Bvh4, Bvh4Stack, Bvh8, Bvh8Stack, WideBvh, WideStack, BVH4_STACK_SIZE,
     BVH8_STACK_SIZE,

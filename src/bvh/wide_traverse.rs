@@ -86,13 +86,15 @@ pub type Bvh8<'a> = WideBvh<'a, 8>;
 /// One entry of the traversal stack: a child reference (as in [`Bvh4Node`]) and its box
 /// entry distance.
 #[derive(Clone, Copy)]
-struct Pending {
-    child: u32,
-    count: u32,
-    t_entry: f32,
+pub(super) struct Pending {
+    pub(super) child: u32,
+    pub(super) count: u32,
+    /// The entry distance (closest-hit walks); packet walks keep their rays' mask here, as
+    /// its bits ([`f32::from_bits`]).
+    pub(super) t_entry: f32,
 }
 
-const NO_PENDING: Pending = Pending {
+pub(super) const NO_PENDING: Pending = Pending {
     child: EMPTY_CHILD,
     count: 0,
     t_entry: 0.0,
@@ -111,7 +113,7 @@ const NO_PENDING: Pending = Pending {
 /// ```
 #[derive(Clone)]
 pub struct WideStack<const N: usize> {
-    entries: [Pending; N],
+    pub(super) entries: [Pending; N],
 }
 
 /// The stack of a 4-wide walk ([`BVH4_STACK_SIZE`] entries, 2.3 KB).
@@ -466,6 +468,76 @@ impl<const W: usize> SlabTest<W> for SlabRay8<W> {
     }
 }
 
+/// One ray of a packet walk ([`crate::bvh::WidePacketStack`]): the per-ray values of the
+/// 8-lane slab test, each already in all eight lanes, so that a node test reads them from
+/// memory as operands (a packet's rays cannot all stay in registers) and a packet's set-up
+/// writes only its own rays. The same values as [`SlabRay8::new`] makes (`pad_products` is
+/// false: packet walks take only rays that [`SlabRay8::takes`]).
+#[derive(Clone, Copy)]
+#[repr(C, align(32))]
+pub(super) struct PacketRay {
+    neg_origin: [[f32; 8]; 3],
+    inv: [[f32; 8]; 3],
+    inv_far: [[f32; 8]; 3],
+    t_min: [f32; 8],
+    /// The ray's octant ([`OctantRows::TABLE`]'s index): rays of one octant share their
+    /// entry and exit rows, and a packet walk takes one octant at a time.
+    pub(super) octant: usize,
+    /// [`far_bound`] of the ray's `t_max` (occlusion walks never shrink it).
+    pub(super) t_far: f32,
+}
+
+impl PacketRay {
+    /// A ray that is never read (the scratch's initial value).
+    pub(super) const UNUSED: Self = Self {
+        neg_origin: [[0.0; 8]; 3],
+        inv: [[0.0; 8]; 3],
+        inv_far: [[0.0; 8]; 3],
+        t_min: [0.0; 8],
+        octant: 0,
+        t_far: 0.0,
+    };
+
+    /// The values of `SlabRay8::<W>::new(ray)`, for a valid `ray` that [`SlabRay8::takes`].
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[inline(always)]
+    pub(super) fn new<const W: usize>(ray: &Ray) -> Self {
+        let s = SlabScalars::<W>::ahead(ray);
+        let o = ray.origin;
+        Self {
+            neg_origin: [[-o.x; 8], [-o.y; 8], [-o.z; 8]],
+            inv: [[s.inv.x; 8], [s.inv.y; 8], [s.inv.z; 8]],
+            inv_far: [[s.inv_far.x; 8], [s.inv_far.y; 8], [s.inv_far.z; 8]],
+            t_min: [s.t_min; 8],
+            octant: octant(inv_dir4(ray.dir)),
+            t_far: far_bound(ray.t_max),
+        }
+    }
+
+    /// The bitmask of `node`'s children whose boxes this ray's segment overlaps: exactly
+    /// `SlabRay8::<W>::new(ray).test(node, t_far).0` (the same operations on the same
+    /// values). For `W` a multiple of 8; its rows are those of its octant.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[inline(always)]
+    pub(super) fn test<const W: usize>(&self, avx: Avx, node: &WideNode<W>) -> u32 {
+        let (entry, exit) = OctantRows::<W>::TABLE
+            .get(self.octant)
+            .copied()
+            .unwrap_or(OctantRows::<W>::TABLE[0]);
+        let lanes = |rows: &[[f32; 8]; 3]| rows.each_ref().map(|r| F8::load(avx, r));
+        let slab = SlabRay::<F8, W> {
+            neg_origin: lanes(&self.neg_origin),
+            inv: lanes(&self.inv),
+            inv_far: lanes(&self.inv_far),
+            pad_products: false,
+            entry,
+            exit,
+            t_min: F8::load(avx, &self.t_min),
+        };
+        slab.test_groups::<false>(node, self.t_far).0
+    }
+}
+
 /// The instruction set a walk runs in ([`SlabTest::isa`]), for the set-up it makes of its
 /// leaf visitor ([`WideBvh::walk_prepared`]'s `prepare`).
 #[derive(Clone, Copy)]
@@ -561,7 +633,7 @@ fn planes(inv: glam::Vec3) -> ([usize; 3], [usize; 3]) {
 /// is a power of two (`i & (W - 1)`; the walks only pass `i < W`, so it is `i` itself), so
 /// that reading the slot needs no bounds check.
 #[inline(always)]
-const fn slot_index<const W: usize>(i: u32) -> usize {
+pub(super) const fn slot_index<const W: usize>(i: u32) -> usize {
     if W.is_power_of_two() {
         i as usize & (W - 1)
     } else {
@@ -588,7 +660,7 @@ pub const fn wide_stack_size(width: usize) -> usize {
 /// # Safety
 /// If `TRUSTED`, `i < N`.
 #[inline(always)]
-unsafe fn slot<const TRUSTED: bool, const N: usize>(
+pub(super) unsafe fn slot<const TRUSTED: bool, const N: usize>(
     stack: &mut [Pending; N],
     i: usize,
 ) -> Result<&mut Pending, BvhError> {
@@ -1235,7 +1307,11 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// The blocks `blocks[first / 4 .. (first + count) / 4]` of a leaf, whose slot range must
     /// be whole blocks.
     #[inline(always)]
-    fn leaf_blocks(first: u32, count: u32, blocks: &[Triangle4]) -> Result<&[Triangle4], BvhError> {
+    pub(super) fn leaf_blocks(
+        first: u32,
+        count: u32,
+        blocks: &[Triangle4],
+    ) -> Result<&[Triangle4], BvhError> {
         if first % 4 != 0 || count % 4 != 0 {
             return Err(BvhError::LeafOutOfRange);
         }
@@ -1740,6 +1816,25 @@ mod tests {
         ] {
             assert_eq!(occluded, Ok(true));
         }
+        // The packet queries: a hit, a ray pointing away, one starting behind its origin.
+        let rays = core::hint::black_box([
+            ray,
+            Ray::new(ray.origin, Vec3::Z),
+            Ray::segment(ray.origin, ray.dir, -1.0, 3.0),
+        ]);
+        let mut scratch = crate::bvh::Bvh8PacketStack::new();
+        let mut out = [false; 3];
+        assert_eq!(
+            valid8.occluded_triangles_packets(&mut scratch, &rays, &blocks, &mut out),
+            Ok(())
+        );
+        assert_eq!(out, [true, false, true]);
+        out = [false; 3];
+        assert_eq!(
+            valid8.occluded_triangles_fast_packets(&mut scratch, &rays, &blocks, &mut out),
+            Ok(())
+        );
+        assert_eq!(out, [true, false, true]);
     }
 
     /// One block test's closest-hit queries, for [`check_deferred_with_slivers`].

@@ -204,7 +204,7 @@ impl<const W: usize> WideBvh<'_, W> {
 /// ```
 #[derive(Clone, Copy, Debug)]
 pub struct ValidWideBvh<'a, const W: usize> {
-    bvh: WideBvh<'a, W>,
+    pub(super) bvh: WideBvh<'a, W>,
 }
 
 /// A validated 4-wide BVH ([`ValidWideBvh`] of a [`Bvh4`](crate::bvh::Bvh4)).
