@@ -4,7 +4,7 @@ use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::RayHit;
-use whitted::bvh::{Bvh, Bvh8Stack, ValidWideBvh};
+use whitted::bvh::{Bvh, Bvh8PacketStack, Bvh8Stack, ValidWideBvh};
 use whitted::trace::Triangle;
 use whitted::{ray_triangle_pre, Ray, Triangle4, WatertightRay};
 
@@ -26,7 +26,8 @@ impl Nearest {
 /// One traversal: nearest hits for a batch of rays, and occlusion for a batch of segments.
 pub trait Contender: Sync {
     /// The JSON name (`whitted`, `obvhs-bvh2`, `obvhs-cwbvh`, `embree3`, and the variants
-    /// `whitted-mt`, `whitted-bvh4`, `whitted-bvh2`, `embree3-robust`).
+    /// `whitted-mt`, `whitted-1ray`, `whitted-mt-1ray`, `whitted-bvh4`, `whitted-bvh2`,
+    /// `embree3-robust`, `embree3-packet8`).
     fn name(&self) -> &'static str;
     /// `out[i]` = nearest hit of `rays[i]` on `(t_min, t_max)`. `coherent` says the batch is
     /// camera rays (Embree takes it as a hint).
@@ -48,15 +49,21 @@ pub struct WhittedWide<'a, const W: usize> {
     pub bvh: ValidWideBvh<'a, W>,
     pub blocks: &'a [Triangle4],
     pub fast: bool,
+    /// Occlusion in packets of up to eight consecutive rays
+    /// (`occluded_triangles_packets`, `occluded_triangles_fast_packets`); `false`: ray by
+    /// ray (`whitted-1ray`, `whitted-mt-1ray`).
+    pub packets: bool,
 }
 
 impl<const W: usize> Contender for WhittedWide<'_, W> {
     fn name(&self) -> &'static str {
-        match (W, self.fast) {
-            (8, false) => "whitted",
-            (8, true) => "whitted-mt",
-            (_, false) => "whitted-bvh4",
-            (_, true) => "whitted-bvh4-mt",
+        match (W, self.fast, self.packets) {
+            (8, false, true) => "whitted",
+            (8, true, true) => "whitted-mt",
+            (8, false, false) => "whitted-1ray",
+            (8, true, false) => "whitted-mt-1ray",
+            (_, false, _) => "whitted-bvh4",
+            (_, true, _) => "whitted-bvh4-mt",
         }
     }
 
@@ -69,10 +76,11 @@ impl<const W: usize> Contender for WhittedWide<'_, W> {
     }
 
     fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
-        if self.fast {
-            self.occluded_loop::<true>(rays, out)
-        } else {
-            self.occluded_loop::<false>(rays, out)
+        match (self.fast, self.packets) {
+            (false, true) => self.occluded_packets::<false>(rays, out),
+            (true, true) => self.occluded_packets::<true>(rays, out),
+            (false, false) => self.occluded_loop::<false>(rays, out),
+            (true, false) => self.occluded_loop::<true>(rays, out),
         }
     }
 }
@@ -113,6 +121,20 @@ impl<const W: usize> WhittedWide<'_, W> {
             };
             *o = hit.unwrap_or(false);
         }
+    }
+
+    /// The occlusion of one triangle test in packets, as [`WhittedWide::closest_loop`].
+    #[inline(never)]
+    fn occluded_packets<const FAST: bool>(&self, rays: &[Ray], out: &mut [bool]) {
+        let mut scratch = Bvh8PacketStack::new();
+        let status = if FAST {
+            self.bvh
+                .occluded_triangles_fast_packets(&mut scratch, rays, self.blocks, out)
+        } else {
+            self.bvh
+                .occluded_triangles_packets(&mut scratch, rays, self.blocks, out)
+        };
+        status.expect("a validated tree over its own blocks");
     }
 }
 

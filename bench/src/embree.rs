@@ -5,8 +5,8 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use embree3::{
-    BufferUsage, Device, Format, Geometry, GeometryKind, IntersectContext, RayHit, Scene,
-    SceneFlags, INVALID_ID,
+    BufferUsage, Device, Format, Geometry, GeometryKind, Hit8, IntersectContext, Ray8, RayHit,
+    RayHit8, Scene, SceneFlags, ValidMask, ValidMaskN, INVALID_ID,
 };
 use whitted::trace::Triangle;
 use whitted::Ray;
@@ -127,6 +127,73 @@ impl Contender for Embree {
         for (ray, o) in rays.iter().zip(out) {
             let mut r = embree_ray(ray);
             *o = self.scene.occluded(&mut ctx, &mut r);
+        }
+    }
+
+    fn thread_setup(&self) {
+        ftz_daz();
+    }
+}
+
+/// Embree's default scene through its 8-ray packet queries (`rtcIntersect8`, `rtcOccluded8`)
+/// on consecutive rays, the peer of whitted's packet occlusion: contender `embree3-packet8`.
+pub struct EmbreePacket8<'a>(pub &'a Embree);
+
+/// Up to eight rays as an Embree packet, and its validity mask (the lanes past `rays.len()`
+/// inactive).
+fn embree_ray8(rays: &[Ray]) -> (Ray8, ValidMaskN<8>) {
+    let mut packet = Ray8::empty();
+    let mut valid = [ValidMask::Invalid; 8];
+    for (i, r) in rays.iter().take(8).enumerate() {
+        [packet.org_x[i], packet.org_y[i], packet.org_z[i]] = r.origin.to_array();
+        [packet.dir_x[i], packet.dir_y[i], packet.dir_z[i]] = r.dir.to_array();
+        packet.tnear[i] = r.t_min;
+        packet.tfar[i] = r.t_max;
+        valid[i] = ValidMask::Valid;
+    }
+    (packet, ValidMaskN::new(valid))
+}
+
+impl Contender for EmbreePacket8<'_> {
+    fn name(&self) -> &'static str {
+        "embree3-packet8"
+    }
+
+    fn closest(&self, rays: &[Ray], out: &mut [Nearest], coherent: bool) {
+        let mut ctx = if coherent {
+            IntersectContext::coherent()
+        } else {
+            IntersectContext::incoherent()
+        };
+        for (chunk, outs) in rays.chunks(8).zip(out.chunks_mut(8)) {
+            let (ray, valid) = embree_ray8(chunk);
+            let mut rh = RayHit8 {
+                ray,
+                hit: Hit8::new(),
+            };
+            self.0.scene.intersect8(&mut ctx, &mut rh, &valid);
+            for (i, o) in outs.iter_mut().enumerate() {
+                *o = if rh.hit.geomID[i] == INVALID_ID {
+                    Nearest::MISS
+                } else {
+                    Nearest {
+                        prim: rh.hit.primID[i],
+                        t: rh.ray.tfar[i],
+                    }
+                };
+            }
+        }
+    }
+
+    fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
+        let mut ctx = IntersectContext::coherent();
+        for (chunk, outs) in rays.chunks(8).zip(out.chunks_mut(8)) {
+            let (mut ray, valid) = embree_ray8(chunk);
+            self.0.scene.occluded8(&mut ctx, &mut ray, &valid);
+            // An occluded ray comes back with `tfar = -inf`.
+            for (i, o) in outs.iter_mut().enumerate() {
+                *o = ray.tfar[i] == f32::NEG_INFINITY;
+            }
         }
     }
 

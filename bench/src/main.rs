@@ -57,6 +57,10 @@ struct Args {
     /// also time whitted's binary traversal over obvhs's Bvh2 (contender `whitted-bvh2`)
     #[argh(switch)]
     with_bvh2: bool,
+    /// also time whitted's 8-wide contenders with occlusion ray by ray instead of in packets
+    /// (`whitted-1ray`, `whitted-mt-1ray`)
+    #[argh(switch)]
+    with_1ray: bool,
     /// time only these contenders (repeatable; default: all); whitted always runs first, as
     /// the reference of the mismatch counts
     #[argh(option)]
@@ -293,6 +297,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
             .expect("the wide conversion is valid"),
         blocks: &blocks,
         fast: false,
+        packets: false,
     };
     let bvh4_bytes = owned4.memory_bytes();
     let (owned8, blocks8, build8) = build_wide(&triangles, build_bvh8);
@@ -303,11 +308,21 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
             .expect("the wide conversion is valid"),
         blocks: &blocks8,
         fast: false,
+        packets: true,
     };
     // The same tree and blocks, Möller–Trumbore triangles (the fast side of TriangleTest).
     let whitted8_mt = WhittedWide {
         fast: true,
         ..whitted8
+    };
+    // Both again with occlusion ray by ray: what the packets gain.
+    let whitted8_1ray = WhittedWide {
+        packets: false,
+        ..whitted8
+    };
+    let whitted8_mt_1ray = WhittedWide {
+        packets: false,
+        ..whitted8_mt
     };
     let whitted = Whitted { bvh, tris };
     let obvhs2 = ObvhsBvh2 {
@@ -377,12 +392,17 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     );
 
     let mut contenders: Vec<&dyn Contender> = vec![&whitted8, &whitted8_mt, &whitted4];
+    if args.with_1ray {
+        contenders.extend([&whitted8_1ray as &dyn Contender, &whitted8_mt_1ray]);
+    }
     if args.with_bvh2 {
         contenders.push(&whitted);
     }
     contenders.extend([&obvhs2 as &dyn Contender, &obvhs_cw]);
     #[cfg(feature = "embree")]
-    contenders.extend([&embree as &dyn Contender, &embree_robust]);
+    let embree_packet = embree::EmbreePacket8(&embree);
+    #[cfg(feature = "embree")]
+    contenders.extend([&embree as &dyn Contender, &embree_robust, &embree_packet]);
     if !args.only.is_empty() {
         let keep =
             |c: &&dyn Contender| c.name() == "whitted" || args.only.iter().any(|o| o == c.name());
