@@ -327,6 +327,8 @@ impl<const W: usize> ValidWideBvh<'_, W> {
             (Test::Fast, Some(ray)) => block.any_fast_valid(ray),
             (_, None) => false,
         };
+        // Every ray of the walk has this octant's rows.
+        let rows = rays[(live.trailing_zeros() as usize) & (PACKET - 1)].rows::<W>();
         let mut done = 0u32;
         let mut len = 0usize;
         let (mut child, mut count, mut mask) = (0u32, 0u32, live);
@@ -362,7 +364,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                     while m != 0 {
                         let r = (m.trailing_zeros() as usize) & (PACKET - 1);
                         m &= m - 1;
-                        let h = rays[r].test::<W>(avx, node);
+                        let h = rays[r].test::<W>(avx, node, &rows);
                         hits |= u64::from(h) << (8 * r);
                         any |= h;
                     }

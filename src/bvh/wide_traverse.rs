@@ -487,6 +487,13 @@ pub(super) struct PacketRay {
     pub(super) t_far: f32,
 }
 
+/// The node rows of a packet's octant ([`PacketRay::rows`]).
+#[derive(Clone, Copy)]
+pub(super) struct PacketRows<const W: usize> {
+    entry: [RowOffset<W>; 3],
+    exit: [RowOffset<W>; 3],
+}
+
 impl PacketRay {
     /// A ray that is never read (the scratch's initial value).
     pub(super) const UNUSED: Self = Self {
@@ -514,16 +521,31 @@ impl PacketRay {
         }
     }
 
-    /// The bitmask of `node`'s children whose boxes this ray's segment overlaps: exactly
-    /// `SlabRay8::<W>::new(ray).test(node, t_far).0` (the same operations on the same
-    /// values). For `W` a multiple of 8; its rows are those of its octant.
+    /// The entry and exit rows of this ray's octant, which every ray of a packet walk
+    /// shares ([`PacketRay::test`]).
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[inline(always)]
-    pub(super) fn test<const W: usize>(&self, avx: Avx, node: &WideNode<W>) -> u32 {
+    pub(super) fn rows<const W: usize>(&self) -> PacketRows<W> {
         let (entry, exit) = OctantRows::<W>::TABLE
             .get(self.octant)
             .copied()
             .unwrap_or(OctantRows::<W>::TABLE[0]);
+        PacketRows { entry, exit }
+    }
+
+    /// The bitmask of `node`'s children whose boxes this ray's segment overlaps: exactly
+    /// `SlabRay8::<W>::new(ray).test(node, t_far).0` (the same operations on the same
+    /// values), for `rows` = [`PacketRay::rows`] (read once per walk, not once per test)
+    /// and `W` a multiple of 8.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[inline(always)]
+    pub(super) fn test<const W: usize>(
+        &self,
+        avx: Avx,
+        node: &WideNode<W>,
+        rows: &PacketRows<W>,
+    ) -> u32 {
+        let PacketRows { entry, exit } = *rows;
         let lanes = |rows: &[[f32; 8]; 3]| rows.each_ref().map(|r| F8::load(avx, r));
         let slab = SlabRay::<F8, W> {
             neg_origin: lanes(&self.neg_origin),
