@@ -7,10 +7,12 @@ use super::lanes::avx::Avx;
 use super::node::BvhError;
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::wide_node::EMPTY_CHILD;
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+use super::wide_traverse::WideBvh;
 use super::wide_traverse::BVH8_STACK_SIZE;
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::wide_traverse::{slot, slot_index, Isa, Pending, SlabRay8};
-use super::wide_traverse::{wide_stack_size, PacketRay, WideBvh, WideStack};
+use super::wide_traverse::{wide_stack_size, PacketRay, WideStack};
 use super::wide_validate::ValidWideBvh;
 use crate::{Ray, Triangle4, Vec3, WatertightRay};
 
@@ -30,7 +32,16 @@ const PACKET: usize = 8;
 #[derive(Clone)]
 pub struct WidePacketStack<const N: usize> {
     stack: WideStack<N>,
+    // Read by the packet walks, which only x86 CPUs with AVX2 take.
+    #[cfg_attr(
+        not(any(target_arch = "x86", target_arch = "x86_64")),
+        allow(dead_code)
+    )]
     rays: [PacketRay; PACKET],
+    #[cfg_attr(
+        not(any(target_arch = "x86", target_arch = "x86_64")),
+        allow(dead_code)
+    )]
     pre: [WatertightRay; PACKET],
 }
 
@@ -97,14 +108,13 @@ impl<const W: usize> ValidWideBvh<'_, W> {
     /// let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
     /// let blocks = owned.triangle_blocks(&tris);
     /// let valid = owned.as_bvh8().validated(tris.len()).unwrap();
-    /// // Ten rays toward the triangle from points along x; segments of length 3 reach it
-    /// // from |x| < 1.
+    /// // Ten rays down the z axis from points along x; the triangle spans |x| <= 0.5 at y = 0.
     /// let rays: Vec<Ray> = (0..10)
     ///     .map(|i| Ray::segment(Vec3::new(-2.25 + 0.5 * i as f32, 0.0, 0.0), -Vec3::Z, 0.0, 3.0))
     ///     .collect();
     /// let mut out = [false; 10];
     /// valid.occluded_triangles_packets(&mut Bvh8PacketStack::new(), &rays, &blocks, &mut out).unwrap();
-    /// assert_eq!(out, [false, false, true, true, true, true, false, false, false, false]);
+    /// assert_eq!(out, [false, false, false, false, true, true, false, false, false, false]);
     /// // The single-ray query, ray by ray, answers the same.
     /// let mut stack = Bvh8Stack::new();
     /// for (ray, o) in rays.iter().zip(out) {
@@ -409,6 +419,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
 /// The transpose of the 8×8 bit matrix whose row `r` is byte `r` of `x` (bit `c` of the byte
 /// is column `c`): bit `8c + r` of the result is bit `8r + c` of `x` (Hacker's Delight,
 /// "Transposing a Bit Matrix", three rounds of delta swaps).
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[inline(always)]
 fn transpose8(mut x: u64) -> u64 {
     let t = (x ^ (x >> 7)) & 0x00AA_00AA_00AA_00AA;
@@ -419,7 +430,7 @@ fn transpose8(mut x: u64) -> u64 {
     x ^ t ^ (t << 28)
 }
 
-#[cfg(test)]
+#[cfg(all(test, any(target_arch = "x86", target_arch = "x86_64")))]
 mod tests {
     use super::transpose8;
 

@@ -488,6 +488,7 @@ pub(super) struct PacketRay {
 }
 
 /// The node rows of a packet's octant ([`PacketRay::rows`]).
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[derive(Clone, Copy)]
 pub(super) struct PacketRows<const W: usize> {
     entry: [RowOffset<W>; 3],
