@@ -11,7 +11,7 @@ use super::wide_node::EMPTY_CHILD;
 use super::wide_traverse::WideBvh;
 use super::wide_traverse::BVH8_STACK_SIZE;
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-use super::wide_traverse::{slot, slot_index, Isa, Pending, SlabRay8};
+use super::wide_traverse::{slot, slot_index, Pending, SlabRay8};
 use super::wide_traverse::{wide_stack_size, PacketRay, WideStack};
 use super::wide_validate::ValidWideBvh;
 use crate::{Ray, Triangle4, Vec3, WatertightRay};
@@ -253,16 +253,18 @@ impl<const W: usize> ValidWideBvh<'_, W> {
             for (r, (ray, o)) in chunk.iter().zip(answers.iter_mut()).enumerate() {
                 *o = false;
                 let r = r & (PACKET - 1);
-                if ray.is_valid() && SlabRay8::<W>::takes(ray) {
-                    let taken = match test {
-                        Test::Watertight => {
-                            let pre = Isa::Avx(avx).watertight(ray);
-                            scratch.pre[r] = pre;
-                            pre.valid
-                        }
-                        Test::Fast => true,
-                    };
-                    if taken {
+                // Valid (`WatertightRay::valid` is `Ray::is_valid`, made by the set-up the
+                // watertight test needs anyway), and a segment the 8-lane box test takes.
+                let valid = match test {
+                    Test::Watertight => {
+                        let pre = WatertightRay::setup(ray);
+                        scratch.pre[r] = pre;
+                        pre.valid
+                    }
+                    Test::Fast => ray.is_valid(),
+                };
+                if valid && SlabRay8::<W>::takes(ray) {
+                    {
                         scratch.rays[r] = PacketRay::new::<W>(ray);
                         pending |= 1 << r;
                         continue;
