@@ -89,6 +89,15 @@ impl Embree {
     }
 }
 
+/// Embree's hint for a batch of rays: coherent (camera and shadow rays in pixel order) or not.
+fn context(coherent: bool) -> IntersectContext {
+    if coherent {
+        IntersectContext::coherent()
+    } else {
+        IntersectContext::incoherent()
+    }
+}
+
 fn embree_ray(r: &Ray) -> embree3::Ray {
     embree3::Ray::segment(r.origin.to_array(), r.dir.to_array(), r.t_min, r.t_max)
 }
@@ -103,11 +112,7 @@ impl Contender for Embree {
     }
 
     fn closest(&self, rays: &[Ray], out: &mut [Nearest], coherent: bool) {
-        let mut ctx = if coherent {
-            IntersectContext::coherent()
-        } else {
-            IntersectContext::incoherent()
-        };
+        let mut ctx = context(coherent);
         for (ray, o) in rays.iter().zip(out) {
             let mut rh = RayHit::from_ray(embree_ray(ray));
             self.scene.intersect(&mut ctx, &mut rh);
@@ -160,11 +165,7 @@ impl Contender for EmbreePacket8<'_> {
     }
 
     fn closest(&self, rays: &[Ray], out: &mut [Nearest], coherent: bool) {
-        let mut ctx = if coherent {
-            IntersectContext::coherent()
-        } else {
-            IntersectContext::incoherent()
-        };
+        let mut ctx = context(coherent);
         for (chunk, outs) in rays.chunks(8).zip(out.chunks_mut(8)) {
             let (ray, valid) = embree_ray8(chunk);
             let mut rh = RayHit8 {
@@ -186,7 +187,7 @@ impl Contender for EmbreePacket8<'_> {
     }
 
     fn occluded(&self, rays: &[Ray], out: &mut [bool]) {
-        let mut ctx = IntersectContext::coherent();
+        let mut ctx = context(true);
         for (chunk, outs) in rays.chunks(8).zip(out.chunks_mut(8)) {
             let (mut ray, valid) = embree_ray8(chunk);
             self.0.scene.occluded8(&mut ctx, &mut ray, &valid);
