@@ -165,6 +165,7 @@ fn the_wide_bvhs_never_allocate() {
     let mut rgb = vec![0.0f32; 3 * 40 * 30];
     let mut stats = whitted::trace::TraceStats::default();
     let mut stats4 = whitted::trace::TraceStats::default();
+    let mut scratch = whitted::bvh::Bvh8PacketStack::new();
     let before = allocations();
     let ps = demo.scene.scene().prepare().unwrap();
     render_40x30(&ps, &demo, &mut rgb, &mut stats);
@@ -185,7 +186,21 @@ fn the_wide_bvhs_never_allocate() {
     let blocked = bvh.occluded_triangles(&ray, &blocks).unwrap()
         && bvh8.occluded_triangles(&ray, &blocks8).unwrap();
     let validated = bvh.validate(tris.len()).and(bvh8.validate(tris.len()));
+    // The packet occlusion queries, on a scratch made before the count starts.
+    let valid8 = bvh8.validated(tris.len()).unwrap();
+    let rays: [whitted::Ray; 11] =
+        std::array::from_fn(|i| whitted::Ray::new(Vec3::new(0.05 * i as f32, 0.0, 0.0), -Vec3::Z));
+    let mut packets = [[false; 11]; 2];
+    let packets_ok = valid8
+        .occluded_triangles_packets(&mut scratch, &rays, &blocks8, &mut packets[0])
+        .and(valid8.occluded_triangles_fast_packets(
+            &mut scratch,
+            &rays,
+            &blocks8,
+            &mut packets[1],
+        ));
     let after = allocations();
+    assert!(packets_ok.is_ok() && packets == [[true; 11]; 2]);
     assert_eq!(hit.map(|(id, h)| (id, h.t)), Some((0, 1.0)));
     assert_eq!(hit8.map(|(id, h)| (id, h.t)), Some((0, 1.0)));
     assert!(blocked && validated.is_ok() && stats.transmission_rays > 0);
