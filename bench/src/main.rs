@@ -1,6 +1,6 @@
 //! Traversal speed of whitted against obvhs's own `Bvh2` and `CwBvh` traversals and Embree 3
-//! (default and `RTC_SCENE_FLAG_ROBUST`), all on the same rays, with the nearest hits
-//! cross-checked before anything is timed.
+//! (default, `RTC_SCENE_FLAG_ROBUST`, and its 8-ray packets), all on the same rays, with the
+//! nearest hits cross-checked before anything is timed.
 //!
 //! ```sh
 //! cargo run --release -p whitted-bench --features embree -- \
