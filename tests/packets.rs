@@ -155,6 +155,30 @@ fn packets_answer_as_single_rays_on_a_random_soup() {
 }
 
 #[test]
+fn four_wide_trees_answer_ray_by_ray() {
+    // No packets for 4-wide trees: the single-ray query of each ray.
+    let tris = soup(&mut rng(11), 800, 6.0);
+    let owned = whitted::bvh::build_bvh4(&tris, &[], BuildQuality::Medium);
+    let blocks = owned.triangle_blocks(&tris);
+    let valid = owned.as_bvh4().validated(tris.len()).unwrap();
+    let rays = random_rays(&mut rng(12), Vec3::splat(-6.0), Vec3::splat(6.0), 500);
+    let mut stack = whitted::bvh::Bvh4Stack::new();
+    let mut out = vec![false; rays.len()];
+    valid
+        .occluded_triangles_packets(&mut Bvh8PacketStack::new(), &rays, &blocks, &mut out)
+        .unwrap();
+    let mut occluded = 0;
+    for (ray, o) in rays.iter().zip(&out) {
+        assert_eq!(
+            valid.occluded_triangles_with(&mut stack, ray, &blocks),
+            Ok(*o)
+        );
+        occluded += usize::from(*o);
+    }
+    assert!(occluded > 20 && occluded < 480, "{occluded} of 500");
+}
+
+#[test]
 fn packets_report_a_truncated_block_array() {
     let tris = soup(&mut rng(7), 500, 5.0);
     let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
