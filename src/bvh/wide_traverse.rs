@@ -2192,6 +2192,9 @@ mod tests {
                 wide += 1;
                 let (mask8, t8) = SlabRay8::new(avx, &ray).test(&node, far_bound(ray.t_max));
                 assert_eq!((mask8, t8.map(f32::to_bits)), (mask, t0.map(f32::to_bits)));
+                // A packet ray's test too.
+                let packet = PacketRay::new::<8>(&ray);
+                assert_eq!(packet.test::<8>(avx, &node, &packet.rows::<8>()), mask);
             }
             let expected = ray_aabb(
                 origin,
@@ -2282,6 +2285,33 @@ mod tests {
             })
             .collect();
         (owned, blocks, rays)
+    }
+
+    /// A packet ray's node test ([`PacketRay::test`], with its octant's rows) is the
+    /// single-ray 8-lane test (`SlabRay8`) and the four-lane one, mask for mask, on every
+    /// node of a tree and rays in every octant, axis-aligned ones with signed zeros among them.
+    #[cfg(all(feature = "obvhs", any(target_arch = "x86", target_arch = "x86_64")))]
+    #[test]
+    fn packet_ray_test_is_the_single_ray_test() {
+        let Some(avx) = Avx::detect() else {
+            return;
+        };
+        let (owned, _, rays) = soup_and_rays();
+        let nodes = &owned.as_bvh8().nodes;
+        let mut hits = 0usize;
+        for ray in rays.iter().step_by(7) {
+            let packet = PacketRay::new::<8>(ray);
+            let rows = packet.rows::<8>();
+            let (eight, four) = (SlabRay8::<8>::new(avx, ray), SlabRay4::<8>::new(ray));
+            let t_far = far_bound(ray.t_max);
+            for node in nodes.iter() {
+                let mask = packet.test::<8>(avx, node, &rows);
+                assert_eq!(mask, eight.test(node, t_far).0, "{ray:?}");
+                assert_eq!(mask, four.test(node, t_far).0, "{ray:?}");
+                hits += mask.count_ones() as usize;
+            }
+        }
+        assert!(hits > 5_000, "{hits}");
     }
 
     /// On a CPU with AVX2, walks over an 8-wide BVH run the AVX2 build; they visit the same
