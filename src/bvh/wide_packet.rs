@@ -189,10 +189,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
     ) -> Result<(), BvhError> {
         let mut status = Ok(());
         for (ray, o) in rays.iter().zip(out) {
-            *o = self.single(test, scratch, ray, blocks).unwrap_or_else(|e| {
-                status = status.and(Err(e));
-                false
-            });
+            *o = or_record(self.single(test, scratch, ray, blocks), false, &mut status);
         }
         status
     }
@@ -270,10 +267,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                         continue;
                     }
                 }
-                *o = self.single(test, scratch, ray, blocks).unwrap_or_else(|e| {
-                    status = status.and(Err(e));
-                    false
-                });
+                *o = or_record(self.single(test, scratch, ray, blocks), false, &mut status);
             }
             // One walk per octant among them.
             let mut occluded = 0u32;
@@ -293,10 +287,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                 // SAFETY: the caller's contract; `live` names rays set up above.
                 let walk =
                     unsafe { self.packet_walk::<N>(avx, test, scratch, chunk, live, blocks) };
-                match walk {
-                    Ok(hit) => occluded |= hit,
-                    Err(e) => status = status.and(Err(e)),
-                }
+                occluded |= or_record(walk, 0, &mut status);
             }
             for (r, o) in answers.iter_mut().enumerate() {
                 if occluded & (1 << (r & (PACKET - 1))) != 0 {
@@ -416,6 +407,16 @@ impl<const W: usize> ValidWideBvh<'_, W> {
             (child, count, mask) = (p.child, p.count, p.t_entry.to_bits());
         }
     }
+}
+
+/// `answer`'s value, or `none` with its error kept in `status` unless `status` already holds
+/// one (the packet queries report the first error and answer every ray).
+#[inline(always)]
+fn or_record<T>(answer: Result<T, BvhError>, none: T, status: &mut Result<(), BvhError>) -> T {
+    answer.unwrap_or_else(|e| {
+        *status = status.and(Err(e));
+        none
+    })
 }
 
 /// The transpose of the 8×8 bit matrix whose row `r` is byte `r` of `x` (bit `c` of the byte
