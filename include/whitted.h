@@ -897,6 +897,12 @@ typedef struct WtCamera {
 #define WT_BUILD_QUALITY_SLOW 3
 
 /**
+ * obvhs `very_slow_build` (reinsertion over the whole tree): the slowest build, the
+ * fastest traversal.
+ */
+#define WT_BUILD_QUALITY_VERY_SLOW 4
+
+/**
  * Success.
  */
 #define WT_STATUS_OK 0

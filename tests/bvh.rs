@@ -247,11 +247,12 @@ fn closest_hit_equals_brute_force() {
         BuildQuality::Fast,
         BuildQuality::Medium,
         BuildQuality::Slow,
+        BuildQuality::VerySlow,
     ]
     .iter()
     .enumerate()
     {
-        let extent = [1.0, 10.0, 1e4, 1e-2][i];
+        let extent = [1.0, 10.0, 1e4, 1e-2, 1e2][i];
         let scene = Scene::random(rng, 1500, 150, extent);
         let owned = build(&scene, q);
         let bvh = owned.as_bvh();

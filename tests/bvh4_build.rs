@@ -396,6 +396,7 @@ fn tiny_scenes() {
             BuildQuality::VeryFast,
             BuildQuality::Medium,
             BuildQuality::Slow,
+            BuildQuality::VerySlow,
         ] {
             let s = build_and_check(&tris, &[], q);
             assert!(s.nodes >= 1);

@@ -226,11 +226,11 @@ size_t c_trace_statuses(uint32_t *out, size_t cap) {
 
     /* BVH build handle. */
     st[n++] = wt_bvh_build(NULL, 0, f.spheres, 1, WT_BUILD_QUALITY_FAST, NULL); /* 42 */
-    st[n++] = wt_bvh_build(NULL, 0, f.spheres, 1, 4, &bvh);                   /* 43 */
+    st[n++] = wt_bvh_build(NULL, 0, f.spheres, 1, 5, &bvh);                   /* 43 */
     st[n++] = wt_bvh_build(NULL, 0, NULL, 1, WT_BUILD_QUALITY_FAST, &bvh);    /* 44 */
     st[n++] = bvh == NULL ? WT_STATUS_OK : 999; /* 45: *out untouched by the failures */
     st[n++] = wt_bvh_view(NULL, &view_nodes, &view_n, &view_ids, &view_m);    /* 46 */
-    st[n++] = wt_bvh_build(NULL, 0, f.spheres, 1, WT_BUILD_QUALITY_FAST, &bvh); /* 47 ok */
+    st[n++] = wt_bvh_build(NULL, 0, f.spheres, 1, WT_BUILD_QUALITY_VERY_SLOW, &bvh); /* 47 ok */
     st[n++] = wt_bvh_view(bvh, &view_nodes, &view_n, NULL, &view_m);          /* 48 */
     st[n++] = wt_bvh_view(bvh, &view_nodes, &view_n, &view_ids, &view_m);     /* 49 ok */
     st[n++] = wt_bvh_validate(view_nodes, view_n, view_ids, view_m, 1);       /* 50 ok */

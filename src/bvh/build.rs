@@ -33,6 +33,7 @@ const _: () = {
 /// use whitted::bvh::BuildQuality;
 /// assert_eq!(BuildQuality::default(), BuildQuality::Medium);
 /// assert_eq!(BuildQuality::Slow.params().max_prims_per_leaf, 8);
+/// assert_eq!(BuildQuality::VerySlow.params().reinsertion_batch_ratio, 1.0);
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum BuildQuality {
@@ -45,6 +46,11 @@ pub enum BuildQuality {
     Medium,
     /// `BvhBuildParams::slow_build()` (its `pre_split` does not apply: primitives are boxes).
     Slow,
+    /// `BvhBuildParams::very_slow_build()`: reinsertion over the whole tree (every node a
+    /// candidate, against 5 % for `Medium`; its `pre_split` does not apply either). About 6 to
+    /// 8 times `Medium`'s build time, for 3 to 12 % fewer traversal instructions on the bench's
+    /// meshes (docs/performance.md, phase 17); the bench's choice.
+    VerySlow,
 }
 
 impl BuildQuality {
@@ -60,6 +66,7 @@ impl BuildQuality {
             Self::Fast => BvhBuildParams::fast_build(),
             Self::Medium => BvhBuildParams::medium_build(),
             Self::Slow => BvhBuildParams::slow_build(),
+            Self::VerySlow => BvhBuildParams::very_slow_build(),
         }
     }
 }

@@ -228,6 +228,9 @@ mod build {
     pub const WT_BUILD_QUALITY_MEDIUM: WtBuildQuality = 2;
     /// obvhs `slow_build`.
     pub const WT_BUILD_QUALITY_SLOW: WtBuildQuality = 3;
+    /// obvhs `very_slow_build` (reinsertion over the whole tree): the slowest build, the
+    /// fastest traversal.
+    pub const WT_BUILD_QUALITY_VERY_SLOW: WtBuildQuality = 4;
 
     /// Host side: builds a BVH over `triangles` and `spheres` with obvhs's PLOC builder,
     /// primitive ids `0 .. triangle_count` for the triangles then `triangle_count ..` for the
@@ -290,6 +293,7 @@ mod build {
             WT_BUILD_QUALITY_FAST => BuildQuality::Fast,
             WT_BUILD_QUALITY_MEDIUM => BuildQuality::Medium,
             WT_BUILD_QUALITY_SLOW => BuildQuality::Slow,
+            WT_BUILD_QUALITY_VERY_SLOW => BuildQuality::VerySlow,
             _ => return WT_STATUS_INVALID_PARAMETER,
         };
         // SAFETY: forwarded from this function's contract.
