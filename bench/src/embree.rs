@@ -5,20 +5,30 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use embree3::{
-    BufferUsage, Device, Format, Geometry, GeometryKind, Hit8, IntersectContext, Ray8, RayHit,
-    RayHit8, Scene, SceneFlags, ValidMask, ValidMaskN, INVALID_ID,
+    BufferUsage, BuildQuality, Device, Format, Geometry, GeometryKind, Hit8, IntersectContext,
+    Ray8, RayHit, RayHit8, Scene, SceneFlags, ValidMask, ValidMaskN, INVALID_ID,
 };
 use whitted::trace::Triangle;
 use whitted::Ray;
 
 use crate::contenders::{Contender, Nearest};
 
-/// An Embree scene with one triangle mesh (triangle `i` = primID `i`), default build quality
-/// and scene flags (what a user linking Embree gets), or with `RTC_SCENE_FLAG_ROBUST`.
-pub struct Embree {
+/// How an Embree contender's scene is set up.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Default build quality and scene flags: what a user linking Embree gets.
+    Default,
     /// `RTC_SCENE_FLAG_ROBUST`: Embree's robust box test and watertight (Pluecker) triangle
     /// test, the guarantees whitted's walk always gives.
-    robust: bool,
+    Robust,
+    /// `RTC_BUILD_QUALITY_HIGH` (spatial splits, a slower build), default flags: Embree's
+    /// best tree, the peer of whitted's slowest build.
+    High,
+}
+
+/// An Embree scene with one triangle mesh (triangle `i` = primID `i`), set up as `mode` says.
+pub struct Embree {
+    mode: Mode,
     scene: Scene<'static>,
     _geometry: Geometry<'static>,
     _device: Device,
@@ -43,7 +53,7 @@ fn ftz_daz() {
 impl Embree {
     /// Builds the scene. Call it on a thread of its own: creating a device sets FTZ/DAZ on the
     /// calling thread, which would change the other contenders' arithmetic there.
-    pub fn new(tris: &[Triangle], robust: bool) -> Self {
+    pub fn new(tris: &[Triangle], mode: Mode) -> Self {
         let device = Device::new().expect("Embree device (is libembree-dev installed?)");
         let allocated = Arc::new(AtomicIsize::new(0));
         let counter = allocated.clone();
@@ -68,8 +78,10 @@ impl Embree {
             .for_each(|(slot, i)| *slot = [3 * i, 3 * i + 1, 3 * i + 2]);
         let geometry = mesh.commit();
         let mut scene = device.create_scene().expect("scene");
-        if robust {
-            scene.set_flags(scene.get_flags() | SceneFlags::ROBUST);
+        match mode {
+            Mode::Default => {}
+            Mode::Robust => scene.set_flags(scene.get_flags() | SceneFlags::ROBUST),
+            Mode::High => scene.set_build_quality(BuildQuality::HIGH),
         }
         scene.attach_geometry(&geometry);
         let before = allocated.load(Ordering::Relaxed);
@@ -79,7 +91,7 @@ impl Embree {
         let commit_bytes = (allocated.load(Ordering::Relaxed) - before).max(0) as usize;
         device.unset_memory_monitor_function();
         Self {
-            robust,
+            mode,
             scene,
             _geometry: geometry,
             _device: device,
@@ -104,10 +116,10 @@ fn embree_ray(r: &Ray) -> embree3::Ray {
 
 impl Contender for Embree {
     fn name(&self) -> &'static str {
-        if self.robust {
-            "embree3-robust"
-        } else {
-            "embree3"
+        match self.mode {
+            Mode::Default => "embree3",
+            Mode::Robust => "embree3-robust",
+            Mode::High => "embree3-high",
         }
     }
 

@@ -68,6 +68,35 @@ struct Args {
     /// run only these ray sets (`primary`, `shadow`, `diffuse`; repeatable; default: all)
     #[argh(option)]
     rays: Vec<String>,
+    /// build quality of whitted's and obvhs's trees: `very-fast`, `fast`, `medium`, `slow` or
+    /// `very-slow` (obvhs's presets; default `very-slow`)
+    #[argh(option, default = "BuildQuality::VerySlow", from_str_fn(parse_quality))]
+    quality: BuildQuality,
+}
+
+/// The names of `--quality`, with obvhs's name of each preset.
+const QUALITIES: [(&str, BuildQuality, &str); 5] = [
+    ("very-fast", BuildQuality::VeryFast, "very_fast_build"),
+    ("fast", BuildQuality::Fast, "fast_build"),
+    ("medium", BuildQuality::Medium, "medium_build"),
+    ("slow", BuildQuality::Slow, "slow_build"),
+    ("very-slow", BuildQuality::VerySlow, "very_slow_build"),
+];
+
+fn parse_quality(s: &str) -> Result<BuildQuality, String> {
+    QUALITIES
+        .iter()
+        .find(|(name, ..)| *name == s)
+        .map(|&(_, q, _)| q)
+        .ok_or_else(|| format!("unknown quality `{s}` (very-fast, fast, medium, slow, very-slow)"))
+}
+
+/// obvhs's name of the preset `q`.
+fn preset_name(q: BuildQuality) -> &'static str {
+    QUALITIES
+        .iter()
+        .find(|&&(_, x, _)| x == q)
+        .map_or("?", |&(.., name)| name)
 }
 
 /// One row of `--json`.
@@ -271,7 +300,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
 
     let start = Instant::now();
     let triangles: Vec<[whitted::Vec3; 3]> = tris.iter().map(|t| [t.a, t.b, t.c]).collect();
-    let owned = build_bvh(&triangles, &[], BuildQuality::Medium);
+    let owned = build_bvh(&triangles, &[], args.quality);
     let whitted_build = start.elapsed();
     let bvh = owned.as_bvh();
     bvh.validate(tris.len())
@@ -282,14 +311,14 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         contenders::obvhs_triangles(tris, &(0..tris.len() as u32).collect::<Vec<_>>());
     let cwbvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
         &obvhs_tris,
-        BuildQuality::Medium.params(),
+        args.quality.params(),
         &mut Duration::default(),
     );
     let cw_build = start.elapsed();
 
     // whitted's own 8- and 4-wide BVHs: obvhs PLOC (same preset, binary leaves of at most 4),
     // then the host-side collapse; the time counts both.
-    let (owned4, blocks, build4) = build_wide(&triangles, build_bvh4);
+    let (owned4, blocks, build4) = build_wide(&triangles, build_bvh4, args.quality);
     let whitted4 = WhittedWide {
         bvh: owned4
             .as_wide()
@@ -300,7 +329,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         packets: false,
     };
     let bvh4_bytes = owned4.memory_bytes();
-    let (owned8, blocks8, build8) = build_wide(&triangles, build_bvh8);
+    let (owned8, blocks8, build8) = build_wide(&triangles, build_bvh8, args.quality);
     let whitted8 = WhittedWide {
         bvh: owned8
             .as_wide()
@@ -341,9 +370,10 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     println!("| contender | BVH | build (ms) | BVH bytes / triangle |");
     println!("|---|---|---:|---:|");
     println!(
-        "| whitted | whitted Bvh8 ({} nodes, {:.0} % of block lanes used) from obvhs PLOC medium_build with leaves <= 4, Triangle4 blocks (copies of the vertices, with their normals) | {:.1} | {:.1} |",
+        "| whitted | whitted Bvh8 ({} nodes, {:.0} % of block lanes used) from obvhs PLOC {} with leaves <= 4, Triangle4 blocks (copies of the vertices, with their normals) | {:.1} | {:.1} |",
         owned8.nodes.len(),
         100.0 * owned8.lane_fill(),
+        preset_name(args.quality),
         build8.as_secs_f64() * 1e3,
         per_tri(owned8.memory_bytes())
     );
@@ -360,7 +390,8 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         per_tri(bvh4_bytes)
     );
     println!(
-        "| whitted-bvh2, obvhs-bvh2 | obvhs Bvh2 (PLOC medium_build, leaves <= 8), one build shared | {:.1} | {:.1} |",
+        "| whitted-bvh2, obvhs-bvh2 | obvhs Bvh2 (PLOC {}, leaves <= 8), one build shared | {:.1} | {:.1} |",
+        preset_name(args.quality),
         whitted_build.as_secs_f64() * 1e3,
         per_tri(bvh2_bytes)
     );
@@ -371,9 +402,14 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     );
 
     #[cfg(feature = "embree")]
-    let [embree, embree_robust] = [false, true].map(|robust| {
+    let [embree, embree_robust, embree_high] = [
+        embree::Mode::Default,
+        embree::Mode::Robust,
+        embree::Mode::High,
+    ]
+    .map(|mode| {
         std::thread::scope(|s| {
-            s.spawn(|| embree::Embree::new(tris, robust))
+            s.spawn(|| embree::Embree::new(tris, mode))
                 .join()
                 .expect("Embree build")
         })
@@ -390,6 +426,12 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         embree_robust.build_time.as_secs_f64() * 1e3,
         per_tri(embree_robust.commit_bytes)
     );
+    #[cfg(feature = "embree")]
+    println!(
+        "| embree3-high | Embree with RTC_BUILD_QUALITY_HIGH (spatial splits), default flags, TBB build on all cores | {:.1} | {:.1} |",
+        embree_high.build_time.as_secs_f64() * 1e3,
+        per_tri(embree_high.commit_bytes)
+    );
 
     let mut contenders: Vec<&dyn Contender> = vec![&whitted8, &whitted8_mt, &whitted4];
     if args.with_1ray {
@@ -402,7 +444,12 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     #[cfg(feature = "embree")]
     let embree_packet = embree::EmbreePacket8(&embree);
     #[cfg(feature = "embree")]
-    contenders.extend([&embree as &dyn Contender, &embree_robust, &embree_packet]);
+    contenders.extend([
+        &embree as &dyn Contender,
+        &embree_robust,
+        &embree_high,
+        &embree_packet,
+    ]);
     if !args.only.is_empty() {
         let keep =
             |c: &&dyn Contender| c.name() == "whitted" || args.only.iter().any(|o| o == c.name());
@@ -471,14 +518,15 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     rows
 }
 
-/// A wide BVH over `triangles` by `build` (Medium quality), its triangle blocks and the time
-/// both took; the conversion must validate.
+/// A wide BVH over `triangles` by `build` at `quality`, its triangle blocks and the time both
+/// took; the conversion must validate.
 fn build_wide<const W: usize>(
     triangles: &[[whitted::Vec3; 3]],
     build: WideBuilder<W>,
+    quality: BuildQuality,
 ) -> (OwnedWideBvh<W>, Vec<whitted::Triangle4>, Duration) {
     let start = Instant::now();
-    let owned = build(triangles, &[], BuildQuality::Medium);
+    let owned = build(triangles, &[], quality);
     let blocks = owned.triangle_blocks(triangles);
     let time = start.elapsed();
     owned
