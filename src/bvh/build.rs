@@ -48,8 +48,9 @@ pub enum BuildQuality {
     Slow,
     /// `BvhBuildParams::very_slow_build()`: reinsertion over the whole tree (every node a
     /// candidate, against 5 % for `Medium`; its `pre_split` does not apply either). About 6 to
-    /// 8 times `Medium`'s build time, for 3 to 12 % fewer traversal instructions on the bench's
-    /// meshes (docs/performance.md, phase 17); the bench's choice.
+    /// 7 times `Medium`'s build time; on the bench's meshes its walks run 3 to 10 % fewer
+    /// instructions on 7 of 9 mesh × ray rows, up to 7 % more on the other two
+    /// (docs/performance.md, phase 17). The bench's choice.
     VerySlow,
 }
 
