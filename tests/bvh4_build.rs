@@ -443,10 +443,13 @@ fn grid_mesh() {
 
 #[test]
 fn duplicated_triangles_and_invalid_primitives() {
-    // 300 identical triangles: obvhs chains them, build_bvh falls back to a balanced tree.
+    // 300 identical triangles: obvhs chains them, build_bvh falls back to a balanced tree
+    // (after reinsertion too, which the slowest preset runs over every node).
     let tris = vec![[Vec3::ZERO, Vec3::X, Vec3::Y]; 300];
-    let s = build_and_check(&tris, &[], BuildQuality::Medium);
-    assert!(s.depth <= MAX_TRAVERSAL_DEPTH);
+    for q in [BuildQuality::Medium, BuildQuality::VerySlow] {
+        let s = build_and_check(&tris, &[], q);
+        assert!(s.depth <= MAX_TRAVERSAL_DEPTH, "{q:?}: {s:?}");
+    }
     // Invalid primitives are left out of the binary tree, so out of the 4-wide one too.
     let mut tris = soup(&mut rng(43), 50, 3.0);
     tris[7][1] = Vec3::NAN;
