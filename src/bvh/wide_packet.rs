@@ -261,11 +261,9 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                     Test::Fast => ray.is_valid(),
                 };
                 if valid && SlabRay8::<W>::takes(ray) {
-                    {
-                        scratch.rays[r] = PacketRay::new::<W>(ray);
-                        pending |= 1 << r;
-                        continue;
-                    }
+                    scratch.rays[r] = PacketRay::new::<W>(ray);
+                    pending |= 1 << r;
+                    continue;
                 }
                 *o = or_record(self.single(test, scratch, ray, blocks), false, &mut status);
             }

@@ -229,10 +229,7 @@ impl<const W: usize> SlabScalars<W> {
     fn ahead(ray: &Ray) -> Self {
         let inv4 = inv_dir4(ray.dir);
         let inv = inv4.into();
-        let (entry, exit) = OctantRows::<W>::TABLE
-            .get(octant(inv4))
-            .copied()
-            .unwrap_or(OctantRows::<W>::TABLE[0]);
+        let (entry, exit) = OctantRows::<W>::of(octant(inv4));
         Self {
             inv,
             entry,
@@ -283,6 +280,13 @@ impl<const W: usize> OctantRows<W> {
         }
         table
     };
+
+    /// The entry and exit rows of `octant` (an index of [`OctantRows::TABLE`]; `0`'s for any
+    /// other value, which [`octant`] never gives).
+    #[inline(always)]
+    fn of(octant: usize) -> ([RowOffset<W>; 3], [RowOffset<W>; 3]) {
+        Self::TABLE.get(octant).copied().unwrap_or(Self::TABLE[0])
+    }
 }
 
 impl<L: Lanes, const W: usize> SlabRay<L, W> {
@@ -527,10 +531,7 @@ impl PacketRay {
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[inline(always)]
     pub(super) fn rows<const W: usize>(&self) -> PacketRows<W> {
-        let (entry, exit) = OctantRows::<W>::TABLE
-            .get(self.octant)
-            .copied()
-            .unwrap_or(OctantRows::<W>::TABLE[0]);
+        let (entry, exit) = OctantRows::<W>::of(self.octant);
         PacketRows { entry, exit }
     }
 
