@@ -88,7 +88,10 @@ fn parse_quality(s: &str) -> Result<BuildQuality, String> {
         .iter()
         .find(|(name, ..)| *name == s)
         .map(|&(_, q, _)| q)
-        .ok_or_else(|| format!("unknown quality `{s}` (very-fast, fast, medium, slow, very-slow)"))
+        .ok_or_else(|| {
+            let names: Vec<&str> = QUALITIES.iter().map(|&(name, ..)| name).collect();
+            format!("unknown quality `{s}` ({})", names.join(", "))
+        })
 }
 
 /// obvhs's name of the preset `q`.
