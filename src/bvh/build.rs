@@ -27,13 +27,15 @@ const _: () = {
 };
 
 /// How much build time to spend for traversal speed: obvhs's `BvhBuildParams` presets
-/// (PLOC, reinsertion, SAH leaf collapse up to 8 primitives per leaf).
+/// (PLOC, reinsertion, SAH leaf collapse up to 8 primitives per leaf), or whitted's own
+/// spatial-split build in place of PLOC.
 ///
 /// ```
 /// use whitted::bvh::BuildQuality;
 /// assert_eq!(BuildQuality::default(), BuildQuality::Medium);
 /// assert_eq!(BuildQuality::Slow.params().max_prims_per_leaf, 8);
 /// assert_eq!(BuildQuality::VerySlow.params().reinsertion_batch_ratio, 1.0);
+/// assert!(BuildQuality::Spatial.spatial_splits() && !BuildQuality::VerySlow.spatial_splits());
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum BuildQuality {
@@ -50,12 +52,20 @@ pub enum BuildQuality {
     /// candidate, against 5 % for `Medium`; its `pre_split` does not apply either). About 6 to
     /// 7 times `Medium`'s build time; on the bench's meshes its walks run 3 to 10 % fewer
     /// instructions on 7 of 9 mesh × ray rows, up to 7 % more on the other two
-    /// (docs/performance.md, phase 17). The bench's choice.
+    /// (docs/performance.md, phase 17).
     VerySlow,
+    /// A spatial-split build (Stich et al., HPG 2009: a node may cut a triangle in two and
+    /// give each child the box of its part; spheres are never cut), then `VerySlow`'s
+    /// reinsertion and leaf collapse. A triangle may appear in more than one leaf (at most
+    /// twice as many references as primitives). The tightest boxes where long or slanted
+    /// triangles overlap; builds take several times `VerySlow`'s (docs/performance.md,
+    /// phase 19). The peer of Embree's high-quality build.
+    Spatial,
 }
 
 impl BuildQuality {
-    /// The obvhs preset.
+    /// The obvhs preset (for `Spatial`, `very_slow_build`'s, of which the reinsertion and
+    /// leaf collapse parameters apply).
     ///
     /// ```
     /// use whitted::bvh::BuildQuality;
@@ -67,8 +77,18 @@ impl BuildQuality {
             Self::Fast => BvhBuildParams::fast_build(),
             Self::Medium => BvhBuildParams::medium_build(),
             Self::Slow => BvhBuildParams::slow_build(),
-            Self::VerySlow => BvhBuildParams::very_slow_build(),
+            Self::VerySlow | Self::Spatial => BvhBuildParams::very_slow_build(),
         }
+    }
+
+    /// Whether the build makes spatial splits (`Spatial`) rather than running obvhs's PLOC.
+    ///
+    /// ```
+    /// use whitted::bvh::BuildQuality;
+    /// assert!(!BuildQuality::Medium.spatial_splits());
+    /// ```
+    pub const fn spatial_splits(self) -> bool {
+        matches!(self, Self::Spatial)
     }
 }
 
@@ -124,7 +144,7 @@ impl OwnedBvh {
 }
 
 /// The smallest f32 above `x` (Rust 1.85 lacks `f32::next_up`); NaN and +inf unchanged.
-fn next_up(x: f32) -> f32 {
+pub(super) fn next_up(x: f32) -> f32 {
     if x.is_nan() || x == f32::INFINITY {
         return x;
     }
@@ -136,7 +156,7 @@ fn next_up(x: f32) -> f32 {
 }
 
 /// The largest f32 below `x`.
-fn next_down(x: f32) -> f32 {
+pub(super) fn next_down(x: f32) -> f32 {
     -next_up(-x)
 }
 
@@ -161,7 +181,8 @@ fn triangle_aabb([a, b, c]: [Vec3; 3]) -> Option<Aabb> {
     (a.is_finite() && b.is_finite() && c.is_finite()).then_some(box_)
 }
 
-/// Builds a BVH over triangles and spheres with obvhs's PLOC builder.
+/// Builds a BVH over triangles and spheres with obvhs's PLOC builder, or with spatial splits
+/// for [`BuildQuality::Spatial`] (where a triangle's id may appear in several leaves).
 ///
 /// Primitive ids (the values in `primitive_indices`): triangle `i` is `i`, sphere `j` is
 /// `triangles.len() + j`. Primitives the intersectors can never hit are left out of the tree
@@ -190,15 +211,21 @@ pub fn build_bvh(
     spheres: &[(Vec3, f32)],
     quality: BuildQuality,
 ) -> OwnedBvh {
-    build_bvh_with_params(triangles, spheres, quality.params())
+    build_bvh_with_params(
+        triangles,
+        spheres,
+        quality.params(),
+        quality.spatial_splits(),
+    )
 }
 
 /// [`build_bvh`] with explicit obvhs build parameters (the 4-wide conversion picks its own
-/// `max_prims_per_leaf`).
+/// `max_prims_per_leaf`), by spatial splits instead of PLOC if `spatial_splits`.
 pub(super) fn build_bvh_with_params(
     triangles: &[[Vec3; 3]],
     spheres: &[(Vec3, f32)],
     params: BvhBuildParams,
+    spatial_splits: bool,
 ) -> OwnedBvh {
     let prims = triangles
         .iter()
@@ -212,7 +239,15 @@ pub(super) fn build_bvh_with_params(
             ids.push(id);
         }
     }
-    let mut bvh2 = obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut Default::default());
+    let mut bvh2 = if spatial_splits {
+        let shapes = |slot: u32| {
+            let id = *ids.get(slot as usize)?;
+            triangles.get(id as usize).copied()
+        };
+        super::spatial_build::spatial_split_bvh2(&boxes, &shapes, &params)
+    } else {
+        obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut Default::default())
+    };
     // PLOC degenerates into a chain on coincident boxes (equal merge costs pair only the last
     // two nodes per pass: 100 identical spheres give depth 92). Such a tree does not fit the
     // traversal stack, so rebuild it balanced.

@@ -33,6 +33,8 @@ mod lanes;
 mod node;
 #[cfg(feature = "obvhs")]
 mod occlusion_order;
+#[cfg(feature = "obvhs")]
+mod spatial_build;
 mod traverse;
 mod validate;
 #[cfg(feature = "obvhs")]

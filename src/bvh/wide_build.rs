@@ -725,13 +725,14 @@ pub fn build_bvh4(
     spheres: &[(Vec3, f32)],
     quality: BuildQuality,
 ) -> OwnedBvh4 {
-    build_bvh4_with_params(
+    build_wide_with_params(
         triangles,
         spheres,
         BvhBuildParams {
             max_prims_per_leaf: BVH4_LEAF_PRIMS,
             ..quality.params()
         },
+        quality.spatial_splits(),
     )
 }
 
@@ -749,7 +750,7 @@ pub fn build_bvh4_with_params(
     spheres: &[(Vec3, f32)],
     params: BvhBuildParams,
 ) -> OwnedBvh4 {
-    build_wide_with_params(triangles, spheres, params)
+    build_wide_with_params(triangles, spheres, params, false)
 }
 
 /// [`build_bvh4`] for 8-wide nodes: the same binary build (leaves of at most
@@ -776,16 +777,19 @@ pub fn build_bvh8(
             max_prims_per_leaf: BVH4_LEAF_PRIMS,
             ..quality.params()
         },
+        quality.spatial_splits(),
     )
 }
 
-/// The binary build of `params`, collapsed to `W` wide.
+/// The binary build of `params` (by spatial splits if `spatial_splits`), collapsed to `W`
+/// wide.
 fn build_wide_with_params<const W: usize>(
     triangles: &[[Vec3; 3]],
     spheres: &[(Vec3, f32)],
     params: BvhBuildParams,
+    spatial_splits: bool,
 ) -> OwnedWideBvh<W> {
-    let binary = build_bvh_with_params(triangles, spheres, params);
+    let binary = build_bvh_with_params(triangles, spheres, params, spatial_splits);
     // build_bvh's trees pass validation (ids < u32::MAX, depth bounded by its fallback).
     let mut wide = OwnedWideBvh::from_bvh(&binary.as_bvh()).unwrap_or_default();
     wide.order_for_occlusion_of(triangles, spheres);
@@ -824,7 +828,7 @@ mod tests {
         for leaf in [1, 4, 8] {
             let mut params = BuildQuality::Medium.params();
             params.max_prims_per_leaf = leaf;
-            let binary = build_bvh_with_params(&tris, &[], params);
+            let binary = build_bvh_with_params(&tris, &[], params, false);
             let merged = OwnedBvh4::convert(&binary.as_bvh(), true).unwrap();
             let plain = OwnedBvh4::convert(&binary.as_bvh(), false).unwrap();
             let ids = |w: &OwnedBvh4| {
@@ -852,7 +856,7 @@ mod tests {
         // leaf stayed a leaf; the collapse makes leaves of whole subtrees where that pays.
         let mut params = BuildQuality::Medium.params();
         params.max_prims_per_leaf = 1;
-        let binary = build_bvh_with_params(&tris, &[], params);
+        let binary = build_bvh_with_params(&tris, &[], params, false);
         let fill = OwnedBvh4::convert(&binary.as_bvh(), false)
             .unwrap()
             .lane_fill();
@@ -977,7 +981,7 @@ mod tests {
                 .collect();
             let mut params = BuildQuality::Medium.params();
             params.max_prims_per_leaf = 1 + (case % 4) as u32;
-            let binary = build_bvh_with_params(&tris, &[], params);
+            let binary = build_bvh_with_params(&tris, &[], params, false);
             let bvh = binary.as_bvh();
             if bvh.nodes[0].is_leaf() {
                 continue;

@@ -1,0 +1,679 @@
+//! Host-side spatial-split BVH building ([`BuildQuality::Spatial`](super::BuildQuality)).
+//!
+//! A top-down binned SAH build whose nodes may cut a triangle in two and give each child the
+//! box of its part: spatial splits (Stich, Friedrich and Dietrich, "Spatial Splits in Bounding
+//! Volume Hierarchies", HPG 2009), with their reference unsplitting. Where long or slanted
+//! triangles make the children of every object partition overlap, a split plane that cuts
+//! them gives tighter boxes, at the price of references that appear in more than one leaf.
+//! obvhs's reinsertion and leaf collapse then refine the tree as in its presets.
+//!
+//! What is split and how far:
+//! - only triangles (a sphere's part of a slab is not worth a clipped box here): in a spatial
+//!   split a sphere goes whole to one side;
+//! - triangle parts are clipped in f64 and their boxes rounded outward to f32, then
+//!   intersected with the reference's box, so a box always contains its part;
+//! - at most one duplicate reference per primitive on average (the total is at most twice the
+//!   primitive count), each one charged [`DUPLICATE_COST`] in the split cost;
+//! - the split build's depth stays below [`SPLIT_DEPTH_LIMIT`]: past it, object-median splits.
+
+use super::build::{next_down, next_up};
+use super::node::MAX_TRAVERSAL_DEPTH;
+use glam::{DVec3, Vec3, Vec3A};
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::leaf_collapser::collapse;
+use obvhs::bvh2::node::Bvh2Node;
+use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
+use obvhs::bvh2::Bvh2;
+use obvhs::BvhBuildParams;
+
+/// Bins per axis, for object and spatial splits alike.
+const BINS: usize = 32;
+
+/// The SAH cost of visiting a node, in units of one primitive test.
+const TRAVERSAL_COST: f64 = 1.0;
+
+/// Spatial splits are tried at a node where the children of its best object split overlap
+/// by more than this fraction of the root's half area (Stich et al.'s α, 1e-5 in their paper).
+const OVERLAP_THRESHOLD: f64 = 1e-5;
+
+/// The SAH charge of each reference a spatial split duplicates, in primitive tests at the
+/// node. Without it, duplicated references cost more traversal time than the SAH says: +63 %
+/// references on sponza and 3 to 7 % slower walks on the kitchen; with it, +8 % and +7 %
+/// (docs/performance.md, phases 18 and 19).
+const DUPLICATE_COST: f64 = 1.0;
+
+/// The split build's depth limit: a node at depth `d` with `n` references is split at its
+/// object median once `d + ceil(log2(n))` reaches it, so no leaf lies deeper. The margin
+/// below [`MAX_TRAVERSAL_DEPTH`] is for obvhs's reinsertion, which may deepen the tree (a
+/// tree that still ends too deep is rebuilt balanced by `build_bvh`).
+const SPLIT_DEPTH_LIMIT: usize = MAX_TRAVERSAL_DEPTH - 8;
+
+/// One reference to a primitive: the slot of its box in the build's input and the box of the
+/// part it stands for.
+#[derive(Clone, Copy, Debug)]
+struct Reference {
+    slot: u32,
+    bounds: Aabb,
+}
+
+/// A node to build: its index in `nodes`, its references and its depth.
+struct Task {
+    node: usize,
+    refs: Vec<Reference>,
+    depth: usize,
+}
+
+/// The best split found at a node.
+#[derive(Clone, Copy, Debug)]
+enum Split {
+    /// References whose centroid bin on `axis` is below `bin` go left.
+    Object { axis: usize, bin: usize },
+    /// The plane `p[axis] = plane` cuts the references that straddle it.
+    Spatial { axis: usize, plane: f32 },
+}
+
+/// Half the surface area of a box, in f64 (no overflow for any finite f32 box); 0 for an
+/// empty box.
+fn half_area(b: &Aabb) -> f64 {
+    if !b.valid() {
+        return 0.0;
+    }
+    let d = b.max.as_dvec3() - b.min.as_dvec3();
+    d.x * d.y + d.y * d.z + d.z * d.x
+}
+
+/// The centroid coordinate of a box on `axis`, in f64.
+fn centroid(b: &Aabb, axis: usize) -> f64 {
+    (b.min[axis] as f64 + b.max[axis] as f64) * 0.5
+}
+
+/// The largest f32 at or below `x`.
+fn round_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f as f64 > x {
+        next_down(f)
+    } else {
+        f
+    }
+}
+
+/// The smallest f32 at or above `x`.
+fn round_up(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) < x {
+        next_up(f)
+    } else {
+        f
+    }
+}
+
+/// The box of the part of triangle `tri` between the planes `p[axis] = lo` and
+/// `p[axis] = hi`, intersected with `within`; `None` where that part is empty.
+///
+/// Sutherland–Hodgman clipping of the triangle's edges against the slab, in f64: each edge
+/// crossing a plane gives the point `p + (q - p) (plane - p_axis) / (q_axis - p_axis)`, whose
+/// coordinates are padded by 2⁻⁴⁸ of the edge's magnitude (far above f64's rounding error,
+/// far below f32's ulp); the box is then rounded outward to f32. So it contains the part.
+fn clip_triangle(tri: &[Vec3; 3], axis: usize, lo: f32, hi: f32, within: &Aabb) -> Option<Aabb> {
+    let v = tri.map(|p| p.as_dvec3());
+    let (lo64, hi64) = (lo as f64, hi as f64);
+    let mut min = DVec3::INFINITY;
+    let mut max = DVec3::NEG_INFINITY;
+    for i in 0..3 {
+        let (p, q) = (v[i], v[(i + 1) % 3]);
+        let (pa, qa) = (p[axis], q[axis]);
+        if lo64 <= pa && pa <= hi64 {
+            min = min.min(p);
+            max = max.max(p);
+        }
+        for plane in [lo64, hi64] {
+            if (pa < plane && plane < qa) || (qa < plane && plane < pa) {
+                let mut x = p + (q - p) * ((plane - pa) / (qa - pa));
+                let mut pad = p.abs().max(q.abs()) * f64::powi(2.0, -48);
+                (x[axis], pad[axis]) = (plane, 0.0);
+                min = min.min(x - pad);
+                max = max.max(x + pad);
+            }
+        }
+    }
+    if min.x > max.x || min.x.is_nan() {
+        return None;
+    }
+    let rounded = Aabb::new(
+        Vec3A::new(round_down(min.x), round_down(min.y), round_down(min.z)),
+        Vec3A::new(round_up(max.x), round_up(max.y), round_up(max.z)),
+    );
+    let mut b = rounded.intersection(within);
+    b.min[axis] = b.min[axis].max(lo);
+    b.max[axis] = b.max[axis].min(hi);
+    b.valid().then_some(b)
+}
+
+/// `ceil(log2(n))` (0 for `n <= 1`).
+fn ceil_log2(n: usize) -> usize {
+    (usize::BITS - n.saturating_sub(1).leading_zeros()) as usize
+}
+
+/// The union of the references' boxes.
+fn bounds_of(refs: &[Reference]) -> Aabb {
+    refs.iter().fold(Aabb::INVALID, |b, r| b.union(&r.bounds))
+}
+
+/// The state of one build.
+struct SpatialBuilder<'a> {
+    /// The input's primitives by slot: a triangle's vertices, `None` for a sphere.
+    shapes: &'a dyn Fn(u32) -> Option<[Vec3; 3]>,
+    max_leaf: usize,
+    /// Nodes at depth `d` with `n` references are split at their object median once
+    /// `d + ceil(log2(n))` reaches it.
+    depth_limit: usize,
+    /// Half area of the root box (the reference of [`OVERLAP_THRESHOLD`]).
+    root_area: f64,
+    /// Duplicates still allowed.
+    budget: usize,
+    nodes: Vec<Bvh2Node>,
+    primitive_indices: Vec<u32>,
+}
+
+impl SpatialBuilder<'_> {
+    /// Makes `node` a leaf over `refs`.
+    fn leaf(&mut self, node: usize, refs: &[Reference]) {
+        let first = self.primitive_indices.len() as u32;
+        self.primitive_indices.extend(refs.iter().map(|r| r.slot));
+        if let Some(n) = self.nodes.get_mut(node) {
+            *n = Bvh2Node::new(bounds_of(refs), refs.len() as u32, first);
+        }
+    }
+
+    /// The cheapest object split of `refs` by binned SAH, its cost relative to a primitive
+    /// test, and the half area of its children's overlap.
+    fn best_object_split(&self, refs: &[Reference], area: f64) -> Option<(Split, f64, f64)> {
+        let mut best: Option<(Split, f64, f64)> = None;
+        for axis in 0..3 {
+            let (mut cl, mut ch) = (f64::INFINITY, f64::NEG_INFINITY);
+            for r in refs {
+                let c = centroid(&r.bounds, axis);
+                (cl, ch) = (cl.min(c), ch.max(c));
+            }
+            if ch <= cl || ch.is_nan() || cl.is_nan() {
+                continue;
+            }
+            let scale = BINS as f64 / (ch - cl);
+            let bin =
+                |r: &Reference| (((centroid(&r.bounds, axis) - cl) * scale) as usize).min(BINS - 1);
+            let mut bins = [(Aabb::INVALID, 0usize); BINS];
+            for r in refs {
+                let b = &mut bins[bin(r)];
+                (b.0, b.1) = (b.0.union(&r.bounds), b.1 + 1);
+            }
+            let mut right = [(Aabb::INVALID, 0usize); BINS];
+            let mut acc = (Aabb::INVALID, 0usize);
+            for k in (1..BINS).rev() {
+                acc = (acc.0.union(&bins[k].0), acc.1 + bins[k].1);
+                right[k] = acc;
+            }
+            let mut left = (Aabb::INVALID, 0usize);
+            for k in 1..BINS {
+                left = (left.0.union(&bins[k - 1].0), left.1 + bins[k - 1].1);
+                let (rb, rn) = right[k];
+                if left.1 == 0 || rn == 0 {
+                    continue;
+                }
+                let cost = TRAVERSAL_COST
+                    + (half_area(&left.0) * left.1 as f64 + half_area(&rb) * rn as f64) / area;
+                if best.is_none_or(|(_, c, _)| cost < c) {
+                    let overlap = half_area(&left.0.intersection(&rb));
+                    best = Some((Split::Object { axis, bin: k }, cost, overlap));
+                }
+            }
+        }
+        best
+    }
+
+    /// The cheapest spatial split of `refs` (inside `bounds`) by binned SAH, each duplicate
+    /// charged [`DUPLICATE_COST`], and its cost.
+    fn best_spatial_split(
+        &self,
+        refs: &[Reference],
+        bounds: &Aabb,
+        area: f64,
+    ) -> Option<(Split, f64)> {
+        let n = refs.len();
+        let mut best: Option<(Split, f64)> = None;
+        for axis in 0..3 {
+            let (bl, bh) = (bounds.min[axis] as f64, bounds.max[axis] as f64);
+            if bh <= bl || bh.is_nan() || bl.is_nan() {
+                continue;
+            }
+            let plane = |k: usize| (bl + (bh - bl) * (k as f64 / BINS as f64)) as f32;
+            let inv_width = BINS as f64 / (bh - bl);
+            let bin_of = |x: f64| (((x - bl) * inv_width).max(0.0) as usize).min(BINS - 1);
+            let mut bins = [Aabb::INVALID; BINS];
+            let (mut enter, mut exit) = ([0usize; BINS], [0usize; BINS]);
+            for r in refs {
+                let tri = (self.shapes)(r.slot);
+                let (k0, k1) = match tri {
+                    Some(_) => (
+                        bin_of(r.bounds.min[axis] as f64),
+                        bin_of(r.bounds.max[axis] as f64),
+                    ),
+                    None => {
+                        let k = bin_of(centroid(&r.bounds, axis));
+                        (k, k)
+                    }
+                };
+                enter[k0] += 1;
+                exit[k1] += 1;
+                for (k, bin) in bins.iter_mut().enumerate().take(k1 + 1).skip(k0) {
+                    let part = match tri {
+                        Some(t) if k0 < k1 => {
+                            clip_triangle(&t, axis, plane(k), plane(k + 1), &r.bounds)
+                        }
+                        _ => Some(r.bounds),
+                    };
+                    if let Some(p) = part {
+                        *bin = bin.union(&p);
+                    }
+                }
+            }
+            let mut right = [(Aabb::INVALID, 0usize); BINS];
+            let mut acc = (Aabb::INVALID, 0usize);
+            for k in (1..BINS).rev() {
+                acc = (acc.0.union(&bins[k]), acc.1 + exit[k]);
+                right[k] = acc;
+            }
+            let mut left = (Aabb::INVALID, 0usize);
+            for k in 1..BINS {
+                left = (left.0.union(&bins[k - 1]), left.1 + enter[k - 1]);
+                let (rb, rn) = right[k];
+                let p = plane(k);
+                if left.1 == 0 || rn == 0 || !(bounds.min[axis] < p && p < bounds.max[axis]) {
+                    continue;
+                }
+                let duplicates = (left.1 + rn).saturating_sub(n) as f64;
+                let cost = TRAVERSAL_COST
+                    + (half_area(&left.0) * left.1 as f64 + half_area(&rb) * rn as f64) / area
+                    + DUPLICATE_COST * duplicates;
+                if best.is_none_or(|(_, c)| cost < c) {
+                    best = Some((Split::Spatial { axis, plane: p }, cost));
+                }
+            }
+        }
+        best
+    }
+
+    /// Partitions `refs` by a spatial split: references on one side go there; a straddling
+    /// one is cut in two, or kept whole on one side where that is cheaper (Stich et al.'s
+    /// reference unsplitting), and always kept whole for a sphere or once the duplicate
+    /// budget is spent.
+    fn partition_spatial(
+        &mut self,
+        refs: Vec<Reference>,
+        axis: usize,
+        plane: f32,
+    ) -> (Vec<Reference>, Vec<Reference>) {
+        let (mut left, mut right, mut straddling) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut lb, mut rb) = (Aabb::INVALID, Aabb::INVALID);
+        for r in refs {
+            if r.bounds.max[axis] <= plane {
+                lb = lb.union(&r.bounds);
+                left.push(r);
+            } else if r.bounds.min[axis] >= plane {
+                rb = rb.union(&r.bounds);
+                right.push(r);
+            } else {
+                straddling.push(r);
+            }
+        }
+        for r in straddling {
+            let (nl, nr) = (left.len() as f64, right.len() as f64);
+            let whole_left = half_area(&lb.union(&r.bounds)) * (nl + 1.0) + half_area(&rb) * nr;
+            let whole_right = half_area(&lb) * nl + half_area(&rb.union(&r.bounds)) * (nr + 1.0);
+            let parts = match (self.shapes)(r.slot) {
+                Some(tri) if self.budget > 0 => {
+                    let (lo, hi) = (r.bounds.min[axis], r.bounds.max[axis]);
+                    match (
+                        clip_triangle(&tri, axis, lo, plane, &r.bounds),
+                        clip_triangle(&tri, axis, plane, hi, &r.bounds),
+                    ) {
+                        (Some(a), Some(b)) => Some((a, b)),
+                        // Rounding left no part on one side: the whole box goes to the other.
+                        (Some(_), None) => {
+                            lb = lb.union(&r.bounds);
+                            left.push(r);
+                            continue;
+                        }
+                        (None, _) => {
+                            rb = rb.union(&r.bounds);
+                            right.push(r);
+                            continue;
+                        }
+                    }
+                }
+                _ => None,
+            };
+            let split = parts.map(|(a, b)| {
+                let cost =
+                    half_area(&lb.union(&a)) * (nl + 1.0) + half_area(&rb.union(&b)) * (nr + 1.0);
+                (a, b, cost)
+            });
+            match split {
+                Some((a, b, cost)) if cost <= whole_left && cost <= whole_right => {
+                    self.budget -= 1;
+                    lb = lb.union(&a);
+                    rb = rb.union(&b);
+                    left.push(Reference {
+                        slot: r.slot,
+                        bounds: a,
+                    });
+                    right.push(Reference {
+                        slot: r.slot,
+                        bounds: b,
+                    });
+                }
+                _ if whole_left <= whole_right => {
+                    lb = lb.union(&r.bounds);
+                    left.push(r);
+                }
+                _ => {
+                    rb = rb.union(&r.bounds);
+                    right.push(r);
+                }
+            }
+        }
+        (left, right)
+    }
+
+    /// Builds one node: a leaf, or two children queued on `tasks`.
+    fn build(&mut self, task: Task, tasks: &mut Vec<Task>) {
+        let Task { node, refs, depth } = task;
+        let n = refs.len();
+        let bounds = bounds_of(&refs);
+        let forced_median = depth + ceil_log2(n) >= self.depth_limit;
+        if n <= 1 || (forced_median && n <= self.max_leaf) {
+            return self.leaf(node, &refs);
+        }
+        let mut split = None;
+        if !forced_median {
+            let area = half_area(&bounds).max(f64::MIN_POSITIVE);
+            let object = self.best_object_split(&refs, area);
+            let mut best = object.map(|(s, cost, _)| (s, cost));
+            let overlap = object.map_or(0.0, |(_, _, o)| o);
+            if self.budget > 0 && overlap > OVERLAP_THRESHOLD * self.root_area {
+                if let Some((s, cost)) = self.best_spatial_split(&refs, &bounds, area) {
+                    if best.is_none_or(|(_, c)| cost < c) {
+                        best = Some((s, cost));
+                    }
+                }
+            }
+            if n <= self.max_leaf && best.is_none_or(|(_, cost)| n as f64 <= cost) {
+                return self.leaf(node, &refs);
+            }
+            split = best.map(|(s, _)| s);
+        }
+        let (mut left, mut right) = match split {
+            Some(Split::Object { axis, bin }) => {
+                let (mut cl, mut ch) = (f64::INFINITY, f64::NEG_INFINITY);
+                for r in &refs {
+                    let c = centroid(&r.bounds, axis);
+                    (cl, ch) = (cl.min(c), ch.max(c));
+                }
+                let scale = BINS as f64 / (ch - cl);
+                refs.into_iter().partition(|r| {
+                    ((((centroid(&r.bounds, axis) - cl) * scale) as usize).min(BINS - 1)) < bin
+                })
+            }
+            Some(Split::Spatial { axis, plane }) => self.partition_spatial(refs, axis, plane),
+            None => (refs, Vec::new()),
+        };
+        if left.is_empty() || right.is_empty() {
+            // No split, or one that left a side empty: the object median on the widest
+            // centroid axis (stable sort: the same order for the same input).
+            let mut all = left;
+            all.append(&mut right);
+            if all.len() <= self.max_leaf {
+                return self.leaf(node, &all);
+            }
+            let c = all.iter().fold(Aabb::INVALID, |b, r| {
+                let mut b = b;
+                b.extend(r.bounds.center());
+                b
+            });
+            let axis = c.largest_axis();
+            all.sort_by(|a, b| centroid(&a.bounds, axis).total_cmp(&centroid(&b.bounds, axis)));
+            right = all.split_off(all.len() / 2);
+            left = all;
+        }
+        let child = self.nodes.len();
+        self.nodes.extend([Bvh2Node::default(); 2]);
+        if let Some(n) = self.nodes.get_mut(node) {
+            *n = Bvh2Node::new(bounds, 0, child as u32);
+        }
+        tasks.push(Task {
+            node: child + 1,
+            refs: right,
+            depth: depth + 1,
+        });
+        tasks.push(Task {
+            node: child,
+            refs: left,
+            depth: depth + 1,
+        });
+    }
+}
+
+/// A spatial-split BVH over `boxes` (leaves name slots `0..boxes.len()`, a slot may appear in
+/// several leaves), refined by obvhs's reinsertion and leaf collapse with `params` (PLOC's
+/// parameters do not apply). `shapes(slot)` gives the vertices of the triangle in a slot,
+/// `None` for any other primitive, which is never split. Deterministic: no threads, stable
+/// orders.
+pub(super) fn spatial_split_bvh2(
+    boxes: &[Aabb],
+    shapes: &dyn Fn(u32) -> Option<[Vec3; 3]>,
+    params: &BvhBuildParams,
+) -> Bvh2 {
+    let max_leaf = params.max_prims_per_leaf.clamp(1, 255);
+    let mut bvh2 = split_build(boxes, shapes, max_leaf as usize, SPLIT_DEPTH_LIMIT);
+    let mut reinsertion = ReinsertionOptimizer::default();
+    reinsertion.run(&mut bvh2, params.reinsertion_batch_ratio, None);
+    collapse(&mut bvh2, max_leaf, params.collapse_traversal_cost);
+    reinsertion.run(
+        &mut bvh2,
+        params.reinsertion_batch_ratio * params.post_collapse_reinsertion_batch_ratio_multiplier,
+        None,
+    );
+    bvh2
+}
+
+/// The split build alone: leaves of at most `max_leaf` references, no deeper than
+/// `depth_limit`.
+fn split_build(
+    boxes: &[Aabb],
+    shapes: &dyn Fn(u32) -> Option<[Vec3; 3]>,
+    max_leaf: usize,
+    depth_limit: usize,
+) -> Bvh2 {
+    let refs: Vec<Reference> = (0u32..)
+        .zip(boxes)
+        .map(|(slot, &bounds)| Reference { slot, bounds })
+        .collect();
+    let mut builder = SpatialBuilder {
+        shapes,
+        max_leaf,
+        depth_limit,
+        root_area: half_area(&bounds_of(&refs)),
+        budget: refs.len(),
+        nodes: Vec::new(),
+        primitive_indices: Vec::new(),
+    };
+    if !refs.is_empty() {
+        builder.nodes.push(Bvh2Node::default());
+        let mut tasks = vec![Task {
+            node: 0,
+            refs,
+            depth: 0,
+        }];
+        while let Some(task) = tasks.pop() {
+            builder.build(task, &mut tasks);
+        }
+    }
+    Bvh2 {
+        nodes: builder.nodes,
+        primitive_indices: builder.primitive_indices,
+        children_are_ordered_after_parents: true,
+        uses_spatial_splits: true,
+        ..Bvh2::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rounding_is_outward() {
+        let third = 1.0f64 / 3.0;
+        assert!((round_down(third) as f64) <= third && (round_up(third) as f64) >= third);
+        assert_eq!(round_up(third).to_bits(), round_down(third).to_bits() + 1);
+        assert_eq!(round_down(0.5), 0.5);
+        assert_eq!(round_up(0.5), 0.5);
+        assert_eq!(
+            [0, 1, 2, 3, 4, 5, 8, 9].map(ceil_log2),
+            [0, 0, 1, 2, 2, 3, 3, 4]
+        );
+    }
+
+    #[test]
+    fn half_area_is_exact_and_zero_when_empty() {
+        let b = Aabb::new(Vec3A::ZERO, Vec3A::new(1.0, 2.0, 3.0));
+        assert_eq!(half_area(&b), 2.0 + 6.0 + 3.0);
+        assert_eq!(half_area(&Aabb::INVALID), 0.0);
+        // f32::MAX-wide boxes: finite in f64.
+        let huge = Aabb::new(Vec3A::splat(-f32::MAX), Vec3A::splat(f32::MAX));
+        assert!(half_area(&huge).is_finite());
+    }
+
+    /// A right triangle cut by x = 0.5: the left part's box is [0, 0.5] x [0, 1], the right
+    /// part's [0.5, 1] x [0, 0.5] (up to the padding's outward ulp).
+    #[test]
+    fn clip_of_a_right_triangle() {
+        let tri = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        let all = Aabb::new(Vec3A::ZERO, Vec3A::new(1.0, 1.0, 0.0));
+        let l = clip_triangle(&tri, 0, 0.0, 0.5, &all).unwrap();
+        let r = clip_triangle(&tri, 0, 0.5, 1.0, &all).unwrap();
+        assert_eq!((l.min, l.max), (Vec3A::ZERO, Vec3A::new(0.5, 1.0, 0.0)));
+        assert_eq!((r.min.x, r.min.y, r.max.x), (0.5, 0.0, 1.0));
+        assert!(r.max.y >= 0.5 && r.max.y <= next_up(0.5));
+        assert!(clip_triangle(&tri, 0, 2.0, 3.0, &all).is_none());
+        assert!(clip_triangle(&tri, 1, -1.0, -0.5, &all).is_none());
+    }
+
+    /// The deepest leaf of `bvh` (root = 0).
+    fn depth(bvh: &Bvh2) -> usize {
+        let (mut deepest, mut stack) = (0, vec![(0usize, 0usize)]);
+        while let Some((i, d)) = stack.pop() {
+            deepest = deepest.max(d);
+            let n = bvh.nodes[i];
+            if n.prim_count == 0 {
+                let a = n.first_index as usize;
+                stack.extend([(a, d + 1), (a + 1, d + 1)]);
+            }
+        }
+        deepest
+    }
+
+    /// 4000 random triangles, whose tree is 14 levels deep, built with a depth limit of 13
+    /// (above the root's `ceil(log2(4000)) = 12`, so SAH splits come first): the limit bounds
+    /// the tree, and every triangle is still in it.
+    #[test]
+    fn split_depth_is_bounded_by_the_limit() {
+        let mut x = 1u32;
+        let mut next = || {
+            // A 32-bit LCG (Numerical Recipes): enough for a soup.
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (x >> 8) as f32 / (1u32 << 24) as f32
+        };
+        let tris: Vec<[Vec3; 3]> = (0..4000)
+            .map(|_| {
+                let p = Vec3::new(next(), next(), next()) * 10.0;
+                [
+                    p,
+                    p + Vec3::new(next(), next(), 0.0) * 0.2,
+                    p + Vec3::new(0.0, next(), next()) * 0.2,
+                ]
+            })
+            .collect();
+        let boxes: Vec<Aabb> = tris
+            .iter()
+            .map(|[a, b, c]| Aabb::new(a.min(*b).min(*c).into(), a.max(*b).max(*c).into()))
+            .collect();
+        let shapes = |slot: u32| tris.get(slot as usize).copied();
+        let free = depth(&split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT));
+        let bvh = split_build(&boxes, &shapes, 4, 13);
+        let d = depth(&bvh);
+        assert!(
+            free > 13 && (12..=13).contains(&d),
+            "depth {d}, {free} without the limit"
+        );
+        let mut ids = bvh.primitive_indices.clone();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), tris.len());
+    }
+
+    /// The f32 vertices `v` scaled by `2^e` (exact).
+    fn scaled(v: [[f32; 3]; 3], e: i32) -> [Vec3; 3] {
+        v.map(|p| Vec3::from(p) * f32::powi(2.0, e))
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// Every point of the triangle inside the slab (dyadic barycentric samples, exact in
+        /// f64) lies in the clipped box, which lies in the triangle's box; at scales 2^-100
+        /// to 2^100.
+        #[test]
+        fn clipped_box_contains_the_part(
+            v in proptest::array::uniform3(proptest::array::uniform3(-8.0f32..8.0)),
+            e in -100i32..100,
+            axis in 0usize..3,
+            (a, b) in (-1.0f32..1.0, -1.0f32..1.0),
+        ) {
+            let tri = scaled(v, e);
+            let within = Aabb::new(
+                Vec3A::from(tri[0].min(tri[1]).min(tri[2])),
+                Vec3A::from(tri[0].max(tri[1]).max(tri[2])),
+            );
+            let (lo, hi) = (a.min(b) * 8.0 * f32::powi(2.0, e), a.max(b) * 8.0 * f32::powi(2.0, e));
+            let clipped = clip_triangle(&tri, axis, lo, hi, &within);
+            if let Some(c) = clipped {
+                proptest::prop_assert!(c.min.cmpge(within.min).all() && c.max.cmple(within.max).all());
+                proptest::prop_assert!(c.min[axis] >= lo && c.max[axis] <= hi);
+            }
+            let [p0, p1, p2] = tri.map(|p| p.as_dvec3());
+            let inside = |c: &Aabb, p: DVec3| (0..3).all(|k| c.min[k] as f64 <= p[k] && p[k] <= c.max[k] as f64);
+            // The corners of the clipped polygon where an edge crosses a plane, in f64 (where
+            // f32 rounding to nearest would lose half an ulp).
+            for (p, q) in [(p0, p1), (p1, p2), (p2, p0)] {
+                for plane in [lo as f64, hi as f64] {
+                    if (p[axis] < plane && plane < q[axis]) || (q[axis] < plane && plane < p[axis]) {
+                        let mut x = p + (q - p) * ((plane - p[axis]) / (q[axis] - p[axis]));
+                        x[axis] = plane;
+                        let c = clipped.expect("an edge crosses the slab, no box");
+                        proptest::prop_assert!(inside(&c, x), "{x:?} outside {c:?}");
+                    }
+                }
+            }
+            for i in 0..=32 {
+                for j in 0..=32 - i {
+                    let (u, w) = (i as f64 / 32.0, j as f64 / 32.0);
+                    let p = p0 + (p1 - p0) * u + (p2 - p0) * w;
+                    if p[axis] < lo as f64 || p[axis] > hi as f64 {
+                        continue;
+                    }
+                    let c = clipped.expect("a point in the slab, no box");
+                    proptest::prop_assert!(inside(&c, p), "{p:?} outside {c:?}");
+                }
+            }
+        }
+    }
+}
