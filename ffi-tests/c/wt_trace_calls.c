@@ -226,7 +226,7 @@ size_t c_trace_statuses(uint32_t *out, size_t cap) {
 
     /* BVH build handle. */
     st[n++] = wt_bvh_build(NULL, 0, f.spheres, 1, WT_BUILD_QUALITY_FAST, NULL); /* 42 */
-    st[n++] = wt_bvh_build(NULL, 0, f.spheres, 1, 5, &bvh);                   /* 43 */
+    st[n++] = wt_bvh_build(NULL, 0, f.spheres, 1, 6, &bvh);                   /* 43 */
     st[n++] = wt_bvh_build(NULL, 0, NULL, 1, WT_BUILD_QUALITY_FAST, &bvh);    /* 44 */
     st[n++] = bvh == NULL ? WT_STATUS_OK : 999; /* 45: *out untouched by the failures */
     st[n++] = wt_bvh_view(NULL, &view_nodes, &view_n, &view_ids, &view_m);    /* 46 */

@@ -15,13 +15,13 @@ enum { BAND_ROWS = 16 };
 
 /*
  * Renders `*base` (every array but the BVH filled in) as a width x height image into `rgb`
- * (3 floats a pixel): builds the BVH over its triangles and spheres (medium quality), points
+ * (3 floats a pixel): builds the BVH over its triangles and spheres at `quality`, points
  * the scene at it, and at its 8-wide BVH too when `wide` is non-zero, prepares it and renders
  * it in bands of BAND_ROWS rows with the default options and `max_depth`.
  */
 WtStatus c_mesh_render(const WtScene *base, const WtCamera *camera, uint32_t max_depth,
-                       int wide, uint32_t width, uint32_t height, float *rgb, size_t rgb_len,
-                       WtTraceStats *stats) {
+                       WtBuildQuality quality, int wide, uint32_t width, uint32_t height,
+                       float *rgb, size_t rgb_len, WtTraceStats *stats) {
     WtScene scene;
     WtPreparedScene prepared;
     WtTraceOptions options;
@@ -36,7 +36,7 @@ WtStatus c_mesh_render(const WtScene *base, const WtCamera *camera, uint32_t max
         return WT_STATUS_NULL_POINTER;
     }
     status = wt_bvh_build(base->triangles, base->triangle_count, base->spheres,
-                          base->sphere_count, WT_BUILD_QUALITY_MEDIUM, &bvh);
+                          base->sphere_count, quality, &bvh);
     if (status != WT_STATUS_OK) {
         return status;
     }

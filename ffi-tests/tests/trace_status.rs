@@ -99,7 +99,7 @@ fn every_failure_has_its_status() {
         ("render_rows: valid", OK),
         ("bvh_build: NULL out", WT_STATUS_NULL_POINTER),
         (
-            "bvh_build: quality 5 (unknown)",
+            "bvh_build: quality 6 (unknown)",
             WT_STATUS_INVALID_PARAMETER,
         ),
         ("bvh_build: spheres NULL, count 1", WT_STATUS_NULL_POINTER),

@@ -22,6 +22,7 @@ extern "C" {
         base: *const WtScene,
         camera: *const WtCamera,
         max_depth: u32,
+        quality: WtBuildQuality,
         wide: i32,
         width: u32,
         height: u32,
@@ -177,8 +178,16 @@ fn camera() -> WtCamera {
     )
 }
 
-/// The C render: the arrays as a `WtScene` (no BVH), handed to `c_mesh_render`.
-fn c_render(a: &Arrays, wide: bool) -> (Vec<f32>, TraceStats) {
+/// The C and Rust names of the build qualities the renders compare: obvhs's PLOC preset and
+/// whitted's spatial splits.
+const QUALITIES: [(WtBuildQuality, BuildQuality); 2] = [
+    (WT_BUILD_QUALITY_MEDIUM, BuildQuality::Medium),
+    (WT_BUILD_QUALITY_SPATIAL, BuildQuality::Spatial),
+];
+
+/// The C render: the arrays as a `WtScene` (no BVH), handed to `c_mesh_render` with the
+/// BVH built at `quality`.
+fn c_render(a: &Arrays, quality: WtBuildQuality, wide: bool) -> (Vec<f32>, TraceStats) {
     let mut base = wt_scene_empty();
     (base.triangles, base.triangle_materials, base.triangle_count) = (
         a.triangles.as_ptr(),
@@ -201,6 +210,7 @@ fn c_render(a: &Arrays, wide: bool) -> (Vec<f32>, TraceStats) {
             &base,
             &camera(),
             MAX_DEPTH,
+            quality,
             i32::from(wide),
             W,
             H,
@@ -213,8 +223,9 @@ fn c_render(a: &Arrays, wide: bool) -> (Vec<f32>, TraceStats) {
     (rgb, stats.into())
 }
 
-/// The Rust render of the same scene through `OwnedScene` (`wide_bvh`: `Scene::bvh8`).
-fn rust_render(a: &Arrays, wide: bool) -> (Vec<f32>, TraceStats) {
+/// The Rust render of the same scene through `OwnedScene` built at `quality` (`wide_bvh`:
+/// `Scene::bvh8`).
+fn rust_render(a: &Arrays, quality: BuildQuality, wide: bool) -> (Vec<f32>, TraceStats) {
     let mut s = OwnedScene::default();
     s.triangles = a.triangles.iter().map(|&t| Triangle::from(t)).collect();
     s.triangle_materials = a.triangle_materials.clone();
@@ -228,7 +239,7 @@ fn rust_render(a: &Arrays, wide: bool) -> (Vec<f32>, TraceStats) {
     s.lights = a.lights.iter().map(|&l| Light::from(l)).collect();
     s.ambient = a.ambient.into();
     s.background = Background::try_from(a.background).unwrap();
-    s.quality = BuildQuality::Medium;
+    s.quality = quality;
     s.wide_bvh = wide;
     s.build();
     assert_eq!(s.scene().bvh8.is_some(), wide);
@@ -260,22 +271,26 @@ fn bits(rgb: &[f32]) -> Vec<u32> {
 
 #[test]
 fn c_render_through_the_wide_bvh_is_the_rust_render_bit_for_bit() {
-    for glass in [false, true] {
+    for ((c_quality, quality), glass) in QUALITIES.into_iter().flat_map(|q| [(q, false), (q, true)])
+    {
         let a = arrays(glass);
-        let (c_wide, c_wide_stats) = c_render(&a, true);
-        let (rust_wide, rust_wide_stats) = rust_render(&a, true);
+        let (c_wide, c_wide_stats) = c_render(&a, c_quality, true);
+        let (rust_wide, rust_wide_stats) = rust_render(&a, quality, true);
         assert!(
             bits(&c_wide) == bits(&rust_wide),
-            "glass {glass}: C and Rust 8-wide renders differ"
+            "{quality:?}, glass {glass}: C and Rust 8-wide renders differ"
         );
-        assert_eq!(c_wide_stats, rust_wide_stats, "glass {glass}");
-        let (c_binary, c_binary_stats) = c_render(&a, false);
-        let (rust_binary, rust_binary_stats) = rust_render(&a, false);
+        assert_eq!(c_wide_stats, rust_wide_stats, "{quality:?}, glass {glass}");
+        let (c_binary, c_binary_stats) = c_render(&a, c_quality, false);
+        let (rust_binary, rust_binary_stats) = rust_render(&a, quality, false);
         assert!(
             bits(&c_binary) == bits(&rust_binary),
-            "glass {glass}: C and Rust binary renders differ"
+            "{quality:?}, glass {glass}: C and Rust binary renders differ"
         );
-        assert_eq!(c_binary_stats, rust_binary_stats, "glass {glass}");
+        assert_eq!(
+            c_binary_stats, rust_binary_stats,
+            "{quality:?}, glass {glass}"
+        );
         // The scene exercised the trace: every kind of ray, in numbers.
         let s = c_wide_stats;
         assert_eq!(s.camera_rays, u64::from(W * H));
@@ -295,7 +310,7 @@ fn c_render_through_the_wide_bvh_is_the_rust_render_bit_for_bit() {
 #[test]
 fn the_render_shows_the_mesh() {
     let a = arrays(false);
-    let (rgb, _) = c_render(&a, true);
+    let (rgb, _) = c_render(&a, WT_BUILD_QUALITY_MEDIUM, true);
     let px = |x: u32, y: u32| {
         let i = 3 * (y * W + x) as usize;
         [rgb[i], rgb[i + 1], rgb[i + 2]]

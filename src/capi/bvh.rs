@@ -214,7 +214,8 @@ mod build {
     use crate::trace::{build_scene_bvh, scene_bvh8_from, Sphere, Triangle};
 
     /// How much build time `wt_bvh_build` spends for traversal speed: one of the
-    /// `WT_BUILD_QUALITY_*` constants (obvhs's `BvhBuildParams` presets).
+    /// `WT_BUILD_QUALITY_*` constants (obvhs's `BvhBuildParams` presets, or whitted's
+    /// spatial-split build).
     ///
     /// ```
     /// assert_eq!(whitted::capi::WT_BUILD_QUALITY_MEDIUM, 2);
@@ -228,13 +229,16 @@ mod build {
     pub const WT_BUILD_QUALITY_MEDIUM: WtBuildQuality = 2;
     /// obvhs `slow_build`.
     pub const WT_BUILD_QUALITY_SLOW: WtBuildQuality = 3;
-    /// obvhs `very_slow_build` (reinsertion over the whole tree): the slowest build, the
-    /// fastest traversal.
+    /// obvhs `very_slow_build` (reinsertion over the whole tree): the slowest PLOC build.
     pub const WT_BUILD_QUALITY_VERY_SLOW: WtBuildQuality = 4;
+    /// whitted's spatial-split build (the Rust `BuildQuality::Spatial`): a triangle may be
+    /// cut between nodes and appear in more than one leaf; the tightest boxes, the slowest
+    /// build. The peer of Embree's `RTC_BUILD_QUALITY_HIGH`.
+    pub const WT_BUILD_QUALITY_SPATIAL: WtBuildQuality = 5;
 
-    /// Host side: builds a BVH over `triangles` and `spheres` with obvhs's PLOC builder,
-    /// primitive ids `0 .. triangle_count` for the triangles then `triangle_count ..` for the
-    /// spheres (as `WtScene` expects); primitives the intersectors can never hit (non-finite,
+    /// Host side: builds a BVH over `triangles` and `spheres` with obvhs's PLOC builder (by
+    /// spatial splits for `WT_BUILD_QUALITY_SPATIAL`), primitive ids `0 .. triangle_count` for
+    /// the triangles then `triangle_count ..` for the spheres (as `WtScene` expects); primitives the intersectors can never hit (non-finite,
     /// `radius <= 0`) are left out. The same call as the Rust `build_scene_bvh`, so the same
     /// nodes. The handle also holds the 8-wide BVH converted from that one and its triangle
     /// blocks (as the Rust `OwnedScene::build` with `wide_bvh`: the same 8-wide nodes), built
@@ -294,6 +298,7 @@ mod build {
             WT_BUILD_QUALITY_MEDIUM => BuildQuality::Medium,
             WT_BUILD_QUALITY_SLOW => BuildQuality::Slow,
             WT_BUILD_QUALITY_VERY_SLOW => BuildQuality::VerySlow,
+            WT_BUILD_QUALITY_SPATIAL => BuildQuality::Spatial,
             _ => return WT_STATUS_INVALID_PARAMETER,
         };
         // SAFETY: forwarded from this function's contract.
