@@ -69,18 +69,32 @@ struct Args {
     #[argh(option)]
     rays: Vec<String>,
     /// build quality of whitted's and obvhs's trees: `very-fast`, `fast`, `medium`, `slow` or
-    /// `very-slow` (obvhs's presets; default `very-slow`)
+    /// `very-slow` (obvhs's presets; default `very-slow`), or `spatial` (whitted's
+    /// spatial-split build; obvhs's own trees then use `very-slow`)
     #[argh(option, default = "BuildQuality::VerySlow", from_str_fn(parse_quality))]
     quality: BuildQuality,
 }
 
-/// The names of `--quality`, with obvhs's name of each preset.
-const QUALITIES: [(&str, BuildQuality, &str); 5] = [
-    ("very-fast", BuildQuality::VeryFast, "very_fast_build"),
-    ("fast", BuildQuality::Fast, "fast_build"),
-    ("medium", BuildQuality::Medium, "medium_build"),
-    ("slow", BuildQuality::Slow, "slow_build"),
-    ("very-slow", BuildQuality::VerySlow, "very_slow_build"),
+/// The names of `--quality`, with the name of the binary build each gives.
+const QUALITIES: [(&str, BuildQuality, &str); 6] = [
+    (
+        "very-fast",
+        BuildQuality::VeryFast,
+        "obvhs PLOC very_fast_build",
+    ),
+    ("fast", BuildQuality::Fast, "obvhs PLOC fast_build"),
+    ("medium", BuildQuality::Medium, "obvhs PLOC medium_build"),
+    ("slow", BuildQuality::Slow, "obvhs PLOC slow_build"),
+    (
+        "very-slow",
+        BuildQuality::VerySlow,
+        "obvhs PLOC very_slow_build",
+    ),
+    (
+        "spatial",
+        BuildQuality::Spatial,
+        "whitted's spatial splits with very_slow_build's reinsertion and collapse",
+    ),
 ];
 
 fn parse_quality(s: &str) -> Result<BuildQuality, String> {
@@ -94,7 +108,7 @@ fn parse_quality(s: &str) -> Result<BuildQuality, String> {
         })
 }
 
-/// obvhs's name of the preset `q`.
+/// The name of the binary build of `q`.
 fn preset_name(q: BuildQuality) -> &'static str {
     QUALITIES
         .iter()
@@ -319,7 +333,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     );
     let cw_build = start.elapsed();
 
-    // whitted's own 8- and 4-wide BVHs: obvhs PLOC (same preset, binary leaves of at most 4),
+    // whitted's own 8- and 4-wide BVHs: the same binary build (binary leaves of at most 4),
     // then the host-side collapse; the time counts both.
     let (owned4, blocks, build4) = build_wide(&triangles, build_bvh4, args.quality);
     let whitted4 = WhittedWide {
@@ -373,7 +387,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     println!("| contender | BVH | build (ms) | BVH bytes / triangle |");
     println!("|---|---|---:|---:|");
     println!(
-        "| whitted | whitted Bvh8 ({} nodes, {:.0} % of block lanes used) from obvhs PLOC {} with leaves <= 4, Triangle4 blocks (copies of the vertices, with their normals) | {:.1} | {:.1} |",
+        "| whitted | whitted Bvh8 ({} nodes, {:.0} % of block lanes used) from {} with leaves <= 4, Triangle4 blocks (copies of the vertices, with their normals) | {:.1} | {:.1} |",
         owned8.nodes.len(),
         100.0 * owned8.lane_fill(),
         preset_name(args.quality),
@@ -393,13 +407,13 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         per_tri(bvh4_bytes)
     );
     println!(
-        "| whitted-bvh2, obvhs-bvh2 | obvhs Bvh2 (PLOC {}, leaves <= 8), one build shared | {:.1} | {:.1} |",
+        "| whitted-bvh2, obvhs-bvh2 | obvhs Bvh2 ({}, leaves <= 8), one build shared | {:.1} | {:.1} |",
         preset_name(args.quality),
         whitted_build.as_secs_f64() * 1e3,
         per_tri(bvh2_bytes)
     );
     println!(
-        "| obvhs-cwbvh | obvhs CwBvh (same PLOC parameters, leaves <= 3) | {:.1} | {:.1} |",
+        "| obvhs-cwbvh | obvhs CwBvh (obvhs PLOC with the same parameters, leaves <= 3) | {:.1} | {:.1} |",
         cw_build.as_secs_f64() * 1e3,
         per_tri(cw_bytes)
     );
