@@ -53,11 +53,14 @@ pub struct WhittedWide<'a, const W: usize> {
     /// (`occluded_triangles_packets`, `occluded_triangles_fast_packets`); `false`: ray by
     /// ray (`whitted-1ray`, `whitted-mt-1ray`).
     pub packets: bool,
+    /// The tree is the `--with-spatial` one (`whitted-spatial`: `BuildQuality::Spatial`).
+    pub spatial: bool,
 }
 
 impl<const W: usize> Contender for WhittedWide<'_, W> {
     fn name(&self) -> &'static str {
         match (W, self.fast, self.packets) {
+            _ if self.spatial => "whitted-spatial",
             (8, false, true) => "whitted",
             (8, true, true) => "whitted-mt",
             (8, false, false) => "whitted-1ray",

@@ -61,6 +61,10 @@ struct Args {
     /// (`whitted-1ray`, `whitted-mt-1ray`)
     #[argh(switch)]
     with_1ray: bool,
+    /// also time whitted's 8-wide walk over a spatial-split build (`BuildQuality::Spatial`,
+    /// contender `whitted-spatial`, shadow rays in packets)
+    #[argh(switch)]
+    with_spatial: bool,
     /// time only these contenders (repeatable; default: all); whitted always runs first, as
     /// the reference of the mismatch counts
     #[argh(option)]
@@ -344,6 +348,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         blocks: &blocks,
         fast: false,
         packets: false,
+        spatial: false,
     };
     let bvh4_bytes = owned4.memory_bytes();
     let (owned8, blocks8, build8) = build_wide(&triangles, build_bvh8, args.quality);
@@ -355,7 +360,21 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         blocks: &blocks8,
         fast: false,
         packets: true,
+        spatial: false,
     };
+    // The same walk over a spatial-split build, if asked for.
+    let spatial8 = args
+        .with_spatial
+        .then(|| build_wide(&triangles, build_bvh8, BuildQuality::Spatial));
+    let whitted8_spatial = spatial8.as_ref().map(|(owned, blocks, _)| WhittedWide {
+        bvh: owned
+            .as_wide()
+            .validated(triangles.len())
+            .expect("the wide conversion is valid"),
+        blocks,
+        spatial: true,
+        ..whitted8
+    });
     // The same tree and blocks, Möller–Trumbore triangles (the fast side of TriangleTest).
     let whitted8_mt = WhittedWide {
         fast: true,
@@ -399,6 +418,18 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         build8.as_secs_f64() * 1e3,
         per_tri(owned8.memory_bytes())
     );
+    if let Some((owned, _, build)) = &spatial8 {
+        println!(
+            "| whitted-spatial | whitted Bvh8 ({} nodes, {:.0} % of block lanes used, {} references for {} triangles) from {} with leaves <= 4, Triangle4 blocks | {:.1} | {:.1} |",
+            owned.nodes.len(),
+            100.0 * owned.lane_fill(),
+            owned.primitive_indices.iter().filter(|&&i| i != whitted::bvh::EMPTY_SLOT).count(),
+            tris.len(),
+            preset_name(BuildQuality::Spatial),
+            build.as_secs_f64() * 1e3,
+            per_tri(owned.memory_bytes())
+        );
+    }
     println!(
         "| whitted-bvh4 | whitted Bvh4 ({} nodes, {:.0} % of block lanes used), the same binary build collapsed to 4 wide, Triangle4 blocks | {:.1} | {:.1} |",
         owned4.nodes.len(),
@@ -451,6 +482,9 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     );
 
     let mut contenders: Vec<&dyn Contender> = vec![&whitted8, &whitted8_mt, &whitted4];
+    if let Some(c) = &whitted8_spatial {
+        contenders.push(c);
+    }
     if args.with_1ray {
         contenders.extend([&whitted8_1ray as &dyn Contender, &whitted8_mt_1ray]);
     }
