@@ -42,6 +42,10 @@ const OVERLAP_THRESHOLD: f64 = 1e-5;
 /// (docs/performance.md, phases 18 and 19).
 const DUPLICATE_COST: f64 = 1.0;
 
+/// The duplicates a build may make, as a fraction of its primitives (shared among the
+/// subtrees in proportion to their references).
+const DUPLICATE_BUDGET: f64 = 1.0;
+
 /// The split build's depth limit: a node at depth `d` with `n` references is split at its
 /// object median once `d + ceil(log2(n))` reaches it, so no leaf lies deeper. The margin
 /// below [`MAX_TRAVERSAL_DEPTH`] is for obvhs's reinsertion, which may deepen the tree (a
@@ -56,11 +60,13 @@ struct Reference {
     bounds: Aabb,
 }
 
-/// A node to build: its index in `nodes`, its references and its depth.
+/// A node to build: its index in `nodes`, its references, its depth, and how many duplicates
+/// its subtree may still make.
 struct Task {
     node: usize,
     refs: Vec<Reference>,
     depth: usize,
+    budget: usize,
 }
 
 /// The best split found at a node.
@@ -169,8 +175,6 @@ struct SpatialBuilder<'a> {
     depth_limit: usize,
     /// Half area of the root box (the reference of [`OVERLAP_THRESHOLD`]).
     root_area: f64,
-    /// Duplicates still allowed.
-    budget: usize,
     nodes: Vec<Bvh2Node>,
     primitive_indices: Vec<u32>,
 }
@@ -305,12 +309,13 @@ impl SpatialBuilder<'_> {
     /// Partitions `refs` by a spatial split: references on one side go there; a straddling
     /// one is cut in two, or kept whole on one side where that is cheaper (Stich et al.'s
     /// reference unsplitting), and always kept whole for a sphere or once the duplicate
-    /// budget is spent.
+    /// budget is spent (each cut takes one from it).
     fn partition_spatial(
-        &mut self,
+        &self,
         refs: Vec<Reference>,
         axis: usize,
         plane: f32,
+        budget: &mut usize,
     ) -> (Vec<Reference>, Vec<Reference>) {
         let (mut left, mut right, mut straddling) = (Vec::new(), Vec::new(), Vec::new());
         let (mut lb, mut rb) = (Aabb::INVALID, Aabb::INVALID);
@@ -330,7 +335,7 @@ impl SpatialBuilder<'_> {
             let whole_left = half_area(&lb.union(&r.bounds)) * (nl + 1.0) + half_area(&rb) * nr;
             let whole_right = half_area(&lb) * nl + half_area(&rb.union(&r.bounds)) * (nr + 1.0);
             let parts = match (self.shapes)(r.slot) {
-                Some(tri) if self.budget > 0 => {
+                Some(tri) if *budget > 0 => {
                     let (lo, hi) = (r.bounds.min[axis], r.bounds.max[axis]);
                     match (
                         clip_triangle(&tri, axis, lo, plane, &r.bounds),
@@ -359,7 +364,7 @@ impl SpatialBuilder<'_> {
             });
             match split {
                 Some((a, b, cost)) if cost <= whole_left && cost <= whole_right => {
-                    self.budget -= 1;
+                    *budget -= 1;
                     lb = lb.union(&a);
                     rb = rb.union(&b);
                     left.push(Reference {
@@ -386,7 +391,12 @@ impl SpatialBuilder<'_> {
 
     /// Builds one node: a leaf, or two children queued on `tasks`.
     fn build(&mut self, task: Task, tasks: &mut Vec<Task>) {
-        let Task { node, refs, depth } = task;
+        let Task {
+            node,
+            refs,
+            depth,
+            mut budget,
+        } = task;
         let n = refs.len();
         let bounds = bounds_of(&refs);
         let forced_median = depth + ceil_log2(n) >= self.depth_limit;
@@ -399,7 +409,7 @@ impl SpatialBuilder<'_> {
             let object = self.best_object_split(&refs, area);
             let mut best = object.map(|(s, cost, _)| (s, cost));
             let overlap = object.map_or(0.0, |(_, _, o)| o);
-            if self.budget > 0 && overlap > OVERLAP_THRESHOLD * self.root_area {
+            if budget > 0 && overlap > OVERLAP_THRESHOLD * self.root_area {
                 if let Some((s, cost)) = self.best_spatial_split(&refs, &bounds, area) {
                     if best.is_none_or(|(_, c)| cost < c) {
                         best = Some((s, cost));
@@ -423,7 +433,9 @@ impl SpatialBuilder<'_> {
                     ((((centroid(&r.bounds, axis) - cl) * scale) as usize).min(BINS - 1)) < bin
                 })
             }
-            Some(Split::Spatial { axis, plane }) => self.partition_spatial(refs, axis, plane),
+            Some(Split::Spatial { axis, plane }) => {
+                self.partition_spatial(refs, axis, plane, &mut budget)
+            }
             None => (refs, Vec::new()),
         };
         if left.is_empty() || right.is_empty() {
@@ -449,13 +461,19 @@ impl SpatialBuilder<'_> {
         if let Some(n) = self.nodes.get_mut(node) {
             *n = Bvh2Node::new(bounds, 0, child as u32);
         }
+        // What is left of the budget goes to the children in proportion to their references
+        // (as Embree shares its extended range), so neither side's splits starve the other's.
+        let left_budget =
+            (budget as u128 * left.len() as u128 / (left.len() + right.len()) as u128) as usize;
         tasks.push(Task {
             node: child + 1,
+            budget: budget - left_budget,
             refs: right,
             depth: depth + 1,
         });
         tasks.push(Task {
             node: child,
+            budget: left_budget,
             refs: left,
             depth: depth + 1,
         });
@@ -473,7 +491,14 @@ pub(super) fn spatial_split_bvh2(
     params: &BvhBuildParams,
 ) -> Bvh2 {
     let max_leaf = params.max_prims_per_leaf.clamp(1, 255);
-    let mut bvh2 = split_build(boxes, shapes, max_leaf as usize, SPLIT_DEPTH_LIMIT);
+    let duplicates = (boxes.len() as f64 * DUPLICATE_BUDGET) as usize;
+    let mut bvh2 = split_build(
+        boxes,
+        shapes,
+        max_leaf as usize,
+        SPLIT_DEPTH_LIMIT,
+        duplicates,
+    );
     let mut reinsertion = ReinsertionOptimizer::default();
     reinsertion.run(&mut bvh2, params.reinsertion_batch_ratio, None);
     collapse(&mut bvh2, max_leaf, params.collapse_traversal_cost);
@@ -486,12 +511,13 @@ pub(super) fn spatial_split_bvh2(
 }
 
 /// The split build alone: leaves of at most `max_leaf` references, no deeper than
-/// `depth_limit`.
+/// `depth_limit`, at most `duplicates` references more than `boxes`.
 fn split_build(
     boxes: &[Aabb],
     shapes: &dyn Fn(u32) -> Option<[Vec3; 3]>,
     max_leaf: usize,
     depth_limit: usize,
+    duplicates: usize,
 ) -> Bvh2 {
     let refs: Vec<Reference> = (0u32..)
         .zip(boxes)
@@ -502,7 +528,6 @@ fn split_build(
         max_leaf,
         depth_limit,
         root_area: half_area(&bounds_of(&refs)),
-        budget: refs.len(),
         nodes: Vec::new(),
         primitive_indices: Vec::new(),
     };
@@ -512,6 +537,7 @@ fn split_build(
             node: 0,
             refs,
             depth: 0,
+            budget: duplicates,
         }];
         while let Some(task) = tasks.pop() {
             builder.build(task, &mut tasks);
@@ -608,8 +634,8 @@ mod tests {
             .map(|[a, b, c]| Aabb::new(a.min(*b).min(*c).into(), a.max(*b).max(*c).into()))
             .collect();
         let shapes = |slot: u32| tris.get(slot as usize).copied();
-        let free = depth(&split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT));
-        let bvh = split_build(&boxes, &shapes, 4, 13);
+        let free = depth(&split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT, 0));
+        let bvh = split_build(&boxes, &shapes, 4, 13, 0);
         let d = depth(&bvh);
         assert!(
             free > 13 && (12..=13).contains(&d),
@@ -619,6 +645,51 @@ mod tests {
         ids.sort_unstable();
         ids.dedup();
         assert_eq!(ids.len(), tris.len());
+    }
+
+    /// 20 walls across a box among 2000 small triangles, where spatial splits pay: the build
+    /// makes duplicates, never more than it is allowed, and none without a budget.
+    #[test]
+    fn duplicates_stay_within_the_budget() {
+        let mut x = 7u32;
+        let mut next = || {
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (x >> 8) as f32 / (1u32 << 24) as f32
+        };
+        let mut tris: Vec<[Vec3; 3]> = (0..20)
+            .map(|_| {
+                let a = Vec3::new(next(), next(), next()) * 10.0;
+                let b = Vec3::new(next(), next(), next()) * 10.0;
+                [a, b, a + Vec3::new(next(), next(), next())]
+            })
+            .collect();
+        tris.extend((0..2000).map(|_| {
+            let p = Vec3::new(next(), next(), next()) * 10.0;
+            [
+                p,
+                p + Vec3::new(next(), 0.0, next()) * 0.3,
+                p + Vec3::new(0.0, next(), next()) * 0.3,
+            ]
+        }));
+        let boxes: Vec<Aabb> = tris
+            .iter()
+            .map(|[a, b, c]| Aabb::new(a.min(*b).min(*c).into(), a.max(*b).max(*c).into()))
+            .collect();
+        let shapes = |slot: u32| tris.get(slot as usize).copied();
+        for budget in [0, 10, 100, 2000] {
+            let refs = split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT, budget)
+                .primitive_indices
+                .len();
+            assert!(
+                refs <= tris.len() + budget,
+                "budget {budget}: {refs} references"
+            );
+            assert_eq!(
+                refs > tris.len(),
+                budget > 0,
+                "budget {budget}: {refs} references"
+            );
+        }
     }
 
     /// The f32 vertices `v` scaled by `2^e` (exact).
