@@ -113,33 +113,49 @@ fn round_up(x: f64) -> f32 {
     }
 }
 
-/// The box of the part of triangle `tri` between the planes `p[axis] = lo` and
-/// `p[axis] = hi`, intersected with `within`; `None` where that part is empty.
-///
-/// Sutherland–Hodgman clipping of the triangle's edges against the slab, in f64: each edge
-/// crossing a plane gives the point `p + (q - p) (plane - p_axis) / (q_axis - p_axis)`, whose
-/// coordinates are padded by 2⁻⁴⁸ of the edge's magnitude (far above f64's rounding error,
-/// far below f32's ulp); the box is then rounded outward to f32. So it contains the part.
-fn clip_triangle(tri: &[Vec3; 3], axis: usize, lo: f32, hi: f32, within: &Aabb) -> Option<Aabb> {
-    let v = tri.map(|p| p.as_dvec3());
-    let (lo64, hi64) = (lo as f64, hi as f64);
-    let mut min = DVec3::INFINITY;
-    let mut max = DVec3::NEG_INFINITY;
+/// A box in f64 as its corners (`min > max`: empty).
+type Corners = (DVec3, DVec3);
+
+const NO_CORNERS: Corners = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+
+/// The points where the edges of triangle `v` cross the plane `p[axis] = plane` (strictly),
+/// as a box: each point `p + (q - p) (plane - p_axis) / (q_axis - p_axis)` padded by 2⁻⁴⁸ of
+/// its edge's magnitude (far above f64's rounding error, far below f32's ulp), its `axis`
+/// coordinate the plane itself.
+fn plane_crossings(v: &[DVec3; 3], axis: usize, plane: f64) -> Corners {
+    let (mut min, mut max) = NO_CORNERS;
     for i in 0..3 {
         let (p, q) = (v[i], v[(i + 1) % 3]);
         let (pa, qa) = (p[axis], q[axis]);
-        if lo64 <= pa && pa <= hi64 {
-            min = min.min(p);
-            max = max.max(p);
+        if (pa < plane && plane < qa) || (qa < plane && plane < pa) {
+            let mut x = p + (q - p) * ((plane - pa) / (qa - pa));
+            let mut pad = p.abs().max(q.abs()) * f64::powi(2.0, -48);
+            (x[axis], pad[axis]) = (plane, 0.0);
+            min = min.min(x - pad);
+            max = max.max(x + pad);
         }
-        for plane in [lo64, hi64] {
-            if (pa < plane && plane < qa) || (qa < plane && plane < pa) {
-                let mut x = p + (q - p) * ((plane - pa) / (qa - pa));
-                let mut pad = p.abs().max(q.abs()) * f64::powi(2.0, -48);
-                (x[axis], pad[axis]) = (plane, 0.0);
-                min = min.min(x - pad);
-                max = max.max(x + pad);
-            }
+    }
+    (min, max)
+}
+
+/// The box of the part of triangle `v` between `lo` and `hi` on `axis`, given the crossings
+/// of both planes: those points and the vertices in the slab, rounded outward to f32,
+/// intersected with `within` and the slab; `None` if empty.
+fn slab_part(
+    v: &[DVec3; 3],
+    axis: usize,
+    (lo, hi): (f32, f32),
+    crossings: [Corners; 2],
+    within: &Aabb,
+) -> Option<Aabb> {
+    let (mut min, mut max) = (
+        crossings[0].0.min(crossings[1].0),
+        crossings[0].1.max(crossings[1].1),
+    );
+    for p in v {
+        if lo as f64 <= p[axis] && p[axis] <= hi as f64 {
+            min = min.min(*p);
+            max = max.max(*p);
         }
     }
     if min.x > max.x || min.x.is_nan() {
@@ -153,6 +169,46 @@ fn clip_triangle(tri: &[Vec3; 3], axis: usize, lo: f32, hi: f32, within: &Aabb) 
     b.min[axis] = b.min[axis].max(lo);
     b.max[axis] = b.max[axis].min(hi);
     b.valid().then_some(b)
+}
+
+/// The box of the part of triangle `tri` between the planes `p[axis] = lo` and
+/// `p[axis] = hi`, intersected with `within`; `None` where that part is empty.
+///
+/// Sutherland–Hodgman clipping of the triangle against the slab, in f64: the vertices inside
+/// and the points where edges cross either plane ([`plane_crossings`], padded), rounded
+/// outward to f32. So the box contains the part.
+fn clip_triangle(tri: &[Vec3; 3], axis: usize, lo: f32, hi: f32, within: &Aabb) -> Option<Aabb> {
+    let v = tri.map(|p| p.as_dvec3());
+    let crossings = [
+        plane_crossings(&v, axis, lo as f64),
+        plane_crossings(&v, axis, hi as f64),
+    ];
+    slab_part(&v, axis, (lo, hi), crossings, within)
+}
+
+/// The parts of triangle `tri` cut by the ascending planes `cuts` on `axis`: part `i` lies
+/// between `cuts[i - 1]` and `cuts[i]` (the first below `cuts[0]`, the last above the last
+/// cut); each one's box, as [`clip_triangle`] gives it, goes to `part(i, box)` unless empty.
+/// Each plane's crossings are computed once for the two parts it bounds.
+fn clip_triangle_parts(
+    tri: &[Vec3; 3],
+    axis: usize,
+    cuts: &[f32],
+    within: &Aabb,
+    mut part: impl FnMut(usize, Aabb),
+) {
+    let v = tri.map(|p| p.as_dvec3());
+    let mut below = (f32::NEG_INFINITY, NO_CORNERS);
+    for i in 0..=cuts.len() {
+        let above = match cuts.get(i) {
+            Some(&c) => (c, plane_crossings(&v, axis, c as f64)),
+            None => (f32::INFINITY, NO_CORNERS),
+        };
+        if let Some(b) = slab_part(&v, axis, (below.0, above.0), [below.1, above.1], within) {
+            part(i, b);
+        }
+        below = above;
+    }
 }
 
 /// `ceil(log2(n))` (0 for `n <= 1`).
@@ -268,16 +324,17 @@ impl SpatialBuilder<'_> {
                 };
                 enter[k0] += 1;
                 exit[k1] += 1;
-                for (k, bin) in bins.iter_mut().enumerate().take(k1 + 1).skip(k0) {
-                    let part = match tri {
-                        Some(t) if k0 < k1 => {
-                            clip_triangle(&t, axis, plane(k), plane(k + 1), &r.bounds)
+                match tri {
+                    Some(t) if k0 < k1 => {
+                        let mut cuts = [0.0f32; BINS];
+                        for (c, k) in cuts.iter_mut().zip(k0 + 1..=k1) {
+                            *c = plane(k);
                         }
-                        _ => Some(r.bounds),
-                    };
-                    if let Some(p) = part {
-                        *bin = bin.union(&p);
+                        clip_triangle_parts(&t, axis, &cuts[..k1 - k0], &r.bounds, |i, b| {
+                            bins[k0 + i] = bins[k0 + i].union(&b);
+                        });
                     }
+                    _ => bins[k0] = bins[k0].union(&r.bounds),
                 }
             }
             let mut right = [(Aabb::INVALID, 0usize); BINS];
@@ -695,6 +752,34 @@ mod tests {
     /// The f32 vertices `v` scaled by `2^e` (exact).
     fn scaled(v: [[f32; 3]; 3], e: i32) -> [Vec3; 3] {
         v.map(|p| Vec3::from(p) * f32::powi(2.0, e))
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(500))]
+        /// The parts between several cuts are the clips between consecutive ones, bit for
+        /// bit (the first from -inf, the last to +inf).
+        #[test]
+        fn parts_are_the_clips_between_cuts(
+            v in proptest::array::uniform3(proptest::array::uniform3(-8.0f32..8.0)),
+            axis in 0usize..3,
+            mut cuts in proptest::collection::vec(-9.0f32..9.0, 0..8),
+        ) {
+            let tri = v.map(Vec3::from);
+            cuts.sort_by(f32::total_cmp);
+            let within = Aabb::new(
+                Vec3A::from(tri[0].min(tri[1]).min(tri[2])),
+                Vec3A::from(tri[0].max(tri[1]).max(tri[2])),
+            );
+            let mut got = vec![None; cuts.len() + 1];
+            clip_triangle_parts(&tri, axis, &cuts, &within, |i, b| got[i] = Some(b));
+            for (i, g) in got.iter().enumerate() {
+                let lo = if i == 0 { f32::NEG_INFINITY } else { cuts[i - 1] };
+                let hi = cuts.get(i).copied().unwrap_or(f32::INFINITY);
+                let want = clip_triangle(&tri, axis, lo, hi, &within);
+                let bits = |b: Option<Aabb>| b.map(|b| (b.min.to_array().map(f32::to_bits), b.max.to_array().map(f32::to_bits)));
+                proptest::prop_assert_eq!(bits(*g), bits(want), "part {}", i);
+            }
+        }
     }
 
     proptest::proptest! {
