@@ -336,8 +336,9 @@ fn the_same_bits_every_time() {
 // ---------------------------------------------------------------------------------------------
 // Hits
 
-/// Slivers at unit scale, at 1e30 and 1e-30, and 1e6 away from the origin: every walk gives
-/// brute force's nearest hit to the bit, and its occlusion answer.
+/// Walls and clutter at unit scale, at 1e30, 1e-30 and 5e37 (where areas overflow f32), and
+/// 1e6 away from the origin: every walk gives brute force's nearest hit to the bit, and its
+/// occlusion answer.
 #[test]
 fn walks_match_brute_force_at_every_scale() {
     for (seed, s, offset) in [
@@ -345,6 +346,7 @@ fn walks_match_brute_force_at_every_scale() {
         (9, 1e30, 0.0),
         (10, 1e-30, 0.0),
         (11, 10.0, 1e6),
+        (12, 5e37, 0.0),
     ] {
         let mut r = rng(seed);
         let tris: Vec<[Vec3; 3]> = architecture(&mut r, 1200, s)
