@@ -52,7 +52,7 @@ pub enum BuildQuality {
     /// candidate, against 5 % for `Medium`; its `pre_split` does not apply either). About 6 to
     /// 7 times `Medium`'s build time; on the bench's meshes its walks run 3 to 10 % fewer
     /// instructions on 7 of 9 mesh × ray rows, up to 7 % more on the other two
-    /// (docs/performance.md, phase 17).
+    /// (docs/performance.md, phase 17). The bench's default.
     VerySlow,
     /// A spatial-split build (Stich et al., HPG 2009: a node may cut a triangle in two and
     /// give each child the box of its part; spheres are never cut), then `VerySlow`'s
