@@ -15,7 +15,7 @@ mod common;
 mod mesh;
 
 use common::cases::in_cube;
-use common::{rng, Rng};
+use common::{intersect_primitive, rng, Rng};
 use proptest::prelude::*;
 use rand::RngExt;
 use std::time::Instant;
@@ -23,7 +23,7 @@ use whitted::bvh::{
     build_bvh, build_bvh4, build_bvh4_with_params, BuildQuality, Bvh, Bvh4, Bvh4Node, BvhError,
     BvhNode, OwnedBvh, OwnedBvh4, EMPTY_CHILD, EMPTY_SLOT, MAX_TRAVERSAL_DEPTH,
 };
-use whitted::{ray_sphere, ray_triangle, Hit, Ray, Vec3};
+use whitted::{Ray, Vec3};
 
 // ---------------------------------------------------------------------------------------------
 // Fixtures
@@ -522,16 +522,6 @@ fn triangle_blocks_follow_the_slots() {
 // ---------------------------------------------------------------------------------------------
 // Hits: the conversion loses nothing traversal needs
 
-fn intersect(tris: &[[Vec3; 3]], spheres: &[(Vec3, f32)], id: u32, ray: &Ray) -> Option<Hit> {
-    match tris.get(id as usize) {
-        Some(&[a, b, c]) => ray_triangle(ray, a, b, c),
-        None => {
-            let (c, r) = spheres[id as usize - tris.len()];
-            ray_sphere(ray, c, r)
-        }
-    }
-}
-
 #[test]
 fn hits_match_binary_traversal_and_brute_force() {
     let mut r = rng(48);
@@ -544,7 +534,7 @@ fn hits_match_binary_traversal_and_brute_force() {
     let mut hits = 0;
     for _ in 0..3000 {
         let ray = Ray::new(in_cube(&mut r, -8.0, 8.0), in_cube(&mut r, -1.0, 1.0));
-        let f = |id: u32, ray: &Ray| intersect(&tris, &spheres, id, ray);
+        let f = |id: u32, ray: &Ray| intersect_primitive(&tris, &spheres, id, ray);
         let brute = (0..(tris.len() + spheres.len()) as u32)
             .filter_map(|id| f(id, &ray).map(|h| h.t))
             .fold(f32::INFINITY, f32::min);

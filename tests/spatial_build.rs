@@ -8,13 +8,13 @@
 mod common;
 
 use common::cases::in_cube;
-use common::{rng, Rng};
+use common::{intersect_primitive, rng, Rng};
 use rand::RngExt;
 use whitted::bvh::{
     build_bvh, build_bvh4, build_bvh8, BuildQuality, Bvh, Bvh4Stack, Bvh8Stack, OwnedBvh,
     MAX_TRAVERSAL_DEPTH,
 };
-use whitted::{ray_sphere, ray_triangle, Hit, Ray, Vec3};
+use whitted::{Ray, Vec3};
 
 const SPATIAL: BuildQuality = BuildQuality::Spatial;
 
@@ -48,19 +48,9 @@ fn architecture(r: &mut Rng, n: usize, s: f32) -> Vec<[Vec3; 3]> {
 /// force, and whether anything lies on its segment.
 fn brute(tris: &[[Vec3; 3]], spheres: &[(Vec3, f32)], ray: &Ray) -> (Option<f32>, bool) {
     let t = (0..(tris.len() + spheres.len()) as u32)
-        .filter_map(|id| intersect(tris, spheres, id, ray).map(|h| h.t))
+        .filter_map(|id| intersect_primitive(tris, spheres, id, ray).map(|h| h.t))
         .reduce(f32::min);
     (t, t.is_some())
-}
-
-fn intersect(tris: &[[Vec3; 3]], spheres: &[(Vec3, f32)], id: u32, ray: &Ray) -> Option<Hit> {
-    match tris.get(id as usize) {
-        Some(&[a, b, c]) => ray_triangle(ray, a, b, c),
-        None => {
-            let (c, r) = spheres[id as usize - tris.len()];
-            ray_sphere(ray, c, r)
-        }
-    }
 }
 
 /// How often each primitive id appears in the leaves.
@@ -126,7 +116,7 @@ fn assert_walks_match_brute_force(
     );
     let (b4, b8) = (w4.triangle_blocks(tris), w8.triangle_blocks(tris));
     let (mut s4, mut s8) = (Bvh4Stack::new(), Bvh8Stack::new());
-    let f = |id: u32, ray: &Ray| intersect(tris, spheres, id, ray);
+    let f = |id: u32, ray: &Ray| intersect_primitive(tris, spheres, id, ray);
     let mut hits = 0;
     for ray in rays {
         let (want, occluded) = brute(tris, spheres, ray);

@@ -665,17 +665,26 @@ mod tests {
         deepest
     }
 
+    /// Uniform numbers in `[0, 1)` from a seeded PCG32.
+    fn uniform(seed: u64) -> impl FnMut() -> f32 {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg32::seed_from_u64(seed);
+        move || rng.random::<f32>()
+    }
+
+    /// The exact boxes of `tris`.
+    fn boxes_of(tris: &[[Vec3; 3]]) -> Vec<Aabb> {
+        tris.iter()
+            .map(|[a, b, c]| Aabb::new(a.min(*b).min(*c).into(), a.max(*b).max(*c).into()))
+            .collect()
+    }
+
     /// 4000 random triangles, whose tree is 14 levels deep, built with a depth limit of 13
     /// (above the root's `ceil(log2(4000)) = 12`, so SAH splits come first): the limit bounds
     /// the tree, and every triangle is still in it.
     #[test]
     fn split_depth_is_bounded_by_the_limit() {
-        let mut x = 1u32;
-        let mut next = || {
-            // A 32-bit LCG (Numerical Recipes): enough for a soup.
-            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (x >> 8) as f32 / (1u32 << 24) as f32
-        };
+        let mut next = uniform(1);
         let tris: Vec<[Vec3; 3]> = (0..4000)
             .map(|_| {
                 let p = Vec3::new(next(), next(), next()) * 10.0;
@@ -686,10 +695,7 @@ mod tests {
                 ]
             })
             .collect();
-        let boxes: Vec<Aabb> = tris
-            .iter()
-            .map(|[a, b, c]| Aabb::new(a.min(*b).min(*c).into(), a.max(*b).max(*c).into()))
-            .collect();
+        let boxes = boxes_of(&tris);
         let shapes = |slot: u32| tris.get(slot as usize).copied();
         let free = depth(&split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT, 0));
         let bvh = split_build(&boxes, &shapes, 4, 13, 0);
@@ -708,11 +714,7 @@ mod tests {
     /// makes duplicates, never more than it is allowed, and none without a budget.
     #[test]
     fn duplicates_stay_within_the_budget() {
-        let mut x = 7u32;
-        let mut next = || {
-            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (x >> 8) as f32 / (1u32 << 24) as f32
-        };
+        let mut next = uniform(7);
         let mut tris: Vec<[Vec3; 3]> = (0..20)
             .map(|_| {
                 let a = Vec3::new(next(), next(), next()) * 10.0;
@@ -728,10 +730,7 @@ mod tests {
                 p + Vec3::new(0.0, next(), next()) * 0.3,
             ]
         }));
-        let boxes: Vec<Aabb> = tris
-            .iter()
-            .map(|[a, b, c]| Aabb::new(a.min(*b).min(*c).into(), a.max(*b).max(*c).into()))
-            .collect();
+        let boxes = boxes_of(&tris);
         let shapes = |slot: u32| tris.get(slot as usize).copied();
         for budget in [0, 10, 100, 2000] {
             let refs = split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT, budget)

@@ -10,7 +10,7 @@ pub mod cases;
 pub use cases::{rng, Rng};
 use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
-use whitted::Vec3;
+use whitted::{ray_sphere, ray_triangle, Hit, Ray, Vec3};
 
 /// Extreme scalars: signed zeros, subnormals, the largest finite, infinities, NaN, 1 ± ulp.
 pub const EXTREME_SCALARS: [f32; 16] = [
@@ -75,5 +75,22 @@ pub fn index(r: &mut Pcg64Mcg) -> f32 {
         0 => 1.0 + r.random_range(-1.0f32..1.0) * 1e-6,
         1 => EXTREME_SCALARS[r.random_range(0..EXTREME_SCALARS.len())],
         _ => r.random_range(1.0f32..2.5),
+    }
+}
+
+/// The hit of `ray` on primitive `id` of a scene whose ids are the triangles, then the
+/// spheres (as `build_bvh` numbers them): the watertight `ray_triangle` or `ray_sphere`.
+pub fn intersect_primitive(
+    tris: &[[Vec3; 3]],
+    spheres: &[(Vec3, f32)],
+    id: u32,
+    ray: &Ray,
+) -> Option<Hit> {
+    match tris.get(id as usize) {
+        Some(&[a, b, c]) => ray_triangle(ray, a, b, c),
+        None => {
+            let (c, r) = spheres[id as usize - tris.len()];
+            ray_sphere(ray, c, r)
+        }
     }
 }
