@@ -58,7 +58,7 @@ pub enum BuildQuality {
     /// give each child the box of its part; spheres are never cut), then `VerySlow`'s
     /// reinsertion and leaf collapse. A triangle may appear in more than one leaf (at most
     /// twice as many references as primitives). The tightest boxes where long or slanted
-    /// triangles overlap; builds take several times `VerySlow`'s (docs/performance.md,
+    /// triangles overlap; builds take 2 to 3 times `VerySlow`'s (docs/performance.md,
     /// phase 19). The peer of Embree's high-quality build.
     Spatial,
 }

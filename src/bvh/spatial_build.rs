@@ -36,6 +36,12 @@ const TRAVERSAL_COST: f64 = 1.0;
 /// by more than this fraction of the root's half area (Stich et al.'s α, 1e-5 in their paper).
 const OVERLAP_THRESHOLD: f64 = 1e-5;
 
+/// Spatial splits are tried only at nodes of at least this many references. Below it, cutting
+/// every straddling triangle at up to 31 planes an axis took most of the build time (the
+/// bunny: 2.2 s, 0.8 s with this limit) for splits that change the walks by less than 0.2 %
+/// in instructions (docs/performance.md, phase 19).
+const SPATIAL_MIN_REFERENCES: usize = 64;
+
 /// The SAH charge of each reference a spatial split duplicates, in primitive tests at the
 /// node. Without it, duplicated references cost more traversal time than the SAH says: +63 %
 /// references on sponza and 3 to 7 % slower walks on the kitchen; with it, +8 % and +7 %
@@ -466,7 +472,10 @@ impl SpatialBuilder<'_> {
             let object = self.best_object_split(&refs, area);
             let mut best = object.map(|(s, cost, _)| (s, cost));
             let overlap = object.map_or(0.0, |(_, _, o)| o);
-            if budget > 0 && overlap > OVERLAP_THRESHOLD * self.root_area {
+            if budget > 0
+                && n >= SPATIAL_MIN_REFERENCES
+                && overlap > OVERLAP_THRESHOLD * self.root_area
+            {
                 if let Some((s, cost)) = self.best_spatial_split(&refs, &bounds, area) {
                     if best.is_none_or(|(_, c)| cost < c) {
                         best = Some((s, cost));
