@@ -37,6 +37,9 @@ struct Args {
     /// trace the binary BVH only (default: the 8-wide BVH, triangles tested four at a time)
     #[argh(switch)]
     binary: bool,
+    /// build the BVH with spatial splits (`BuildQuality::Spatial`; default `Medium`)
+    #[argh(switch)]
+    spatial: bool,
 }
 
 fn vec3(s: &str) -> Vec3 {
@@ -67,7 +70,11 @@ fn main() {
     let target = args.target.as_deref().map_or(centre, vec3);
 
     let mut s = OwnedScene::default();
-    s.quality = BuildQuality::Medium;
+    s.quality = if args.spatial {
+        BuildQuality::Spatial
+    } else {
+        BuildQuality::Medium
+    };
     s.wide_bvh = !args.binary;
     let wall = s.add_material(Material {
         k_a: 0.4,
