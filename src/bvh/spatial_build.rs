@@ -75,11 +75,41 @@ struct Task {
     budget: usize,
 }
 
+/// The binning of references by their centroids on one axis: `BINS` equal bins over the
+/// range of the centroids.
+#[derive(Clone, Copy, Debug)]
+struct CentroidBins {
+    axis: usize,
+    lo: f64,
+    scale: f64,
+}
+
+impl CentroidBins {
+    /// The bins of `refs` on `axis`; `None` if their centroids do not spread on it.
+    fn new(refs: &[Reference], axis: usize) -> Option<Self> {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for r in refs {
+            let c = centroid(&r.bounds, axis);
+            (lo, hi) = (lo.min(c), hi.max(c));
+        }
+        (hi > lo).then(|| Self {
+            axis,
+            lo,
+            scale: BINS as f64 / (hi - lo),
+        })
+    }
+
+    /// The bin of `r`'s centroid.
+    fn of(&self, r: &Reference) -> usize {
+        (((centroid(&r.bounds, self.axis) - self.lo) * self.scale) as usize).min(BINS - 1)
+    }
+}
+
 /// The best split found at a node.
 #[derive(Clone, Copy, Debug)]
 enum Split {
-    /// References whose centroid bin on `axis` is below `bin` go left.
-    Object { axis: usize, bin: usize },
+    /// References whose centroid bin is below `bin` go left.
+    Object { bins: CentroidBins, bin: usize },
     /// The plane `p[axis] = plane` cuts the references that straddle it.
     Spatial { axis: usize, plane: f32 },
 }
@@ -227,6 +257,32 @@ fn bounds_of(refs: &[Reference]) -> Aabb {
     refs.iter().fold(Aabb::INVALID, |b, r| b.union(&r.bounds))
 }
 
+/// The SAH sweep over `BINS` bins: for each plane `k` in `1..BINS` between bins `k - 1` and
+/// `k`, `cost(k, left box, left count, right box, right count)` where the left side is bins
+/// `..k` (counting the references that enter a bin there) and the right side bins `k..`
+/// (counting those that leave a bin there); planes with an empty side are skipped.
+fn sweep_bins(
+    boxes: &[Aabb; BINS],
+    enter: &[usize; BINS],
+    exit: &[usize; BINS],
+    mut cost: impl FnMut(usize, &Aabb, usize, &Aabb, usize),
+) {
+    let mut right = [(Aabb::INVALID, 0usize); BINS];
+    let mut acc = (Aabb::INVALID, 0usize);
+    for k in (1..BINS).rev() {
+        acc = (acc.0.union(&boxes[k]), acc.1 + exit[k]);
+        right[k] = acc;
+    }
+    let mut left = (Aabb::INVALID, 0usize);
+    for k in 1..BINS {
+        left = (left.0.union(&boxes[k - 1]), left.1 + enter[k - 1]);
+        let (rb, rn) = right[k];
+        if left.1 != 0 && rn != 0 {
+            cost(k, &left.0, left.1, &rb, rn);
+        }
+    }
+}
+
 /// The state of one build.
 struct SpatialBuilder<'a> {
     /// The input's primitives by slot: a triangle's vertices, `None` for a sphere.
@@ -242,12 +298,12 @@ struct SpatialBuilder<'a> {
 }
 
 impl SpatialBuilder<'_> {
-    /// Makes `node` a leaf over `refs`.
-    fn leaf(&mut self, node: usize, refs: &[Reference]) {
+    /// Makes `node` a leaf over `refs`, whose boxes' union is `bounds`.
+    fn leaf(&mut self, node: usize, bounds: Aabb, refs: &[Reference]) {
         let first = self.primitive_indices.len() as u32;
         self.primitive_indices.extend(refs.iter().map(|r| r.slot));
         if let Some(n) = self.nodes.get_mut(node) {
-            *n = Bvh2Node::new(bounds_of(refs), refs.len() as u32, first);
+            *n = Bvh2Node::new(bounds, refs.len() as u32, first);
         }
     }
 
@@ -256,42 +312,27 @@ impl SpatialBuilder<'_> {
     fn best_object_split(&self, refs: &[Reference], area: f64) -> Option<(Split, f64, f64)> {
         let mut best: Option<(Split, f64, f64)> = None;
         for axis in 0..3 {
-            let (mut cl, mut ch) = (f64::INFINITY, f64::NEG_INFINITY);
-            for r in refs {
-                let c = centroid(&r.bounds, axis);
-                (cl, ch) = (cl.min(c), ch.max(c));
-            }
-            if ch <= cl || ch.is_nan() || cl.is_nan() {
+            let Some(centroids) = CentroidBins::new(refs, axis) else {
                 continue;
-            }
-            let scale = BINS as f64 / (ch - cl);
-            let bin =
-                |r: &Reference| (((centroid(&r.bounds, axis) - cl) * scale) as usize).min(BINS - 1);
-            let mut bins = [(Aabb::INVALID, 0usize); BINS];
+            };
+            let mut boxes = [Aabb::INVALID; BINS];
+            let mut counts = [0usize; BINS];
             for r in refs {
-                let b = &mut bins[bin(r)];
-                (b.0, b.1) = (b.0.union(&r.bounds), b.1 + 1);
+                let k = centroids.of(r);
+                (boxes[k], counts[k]) = (boxes[k].union(&r.bounds), counts[k] + 1);
             }
-            let mut right = [(Aabb::INVALID, 0usize); BINS];
-            let mut acc = (Aabb::INVALID, 0usize);
-            for k in (1..BINS).rev() {
-                acc = (acc.0.union(&bins[k].0), acc.1 + bins[k].1);
-                right[k] = acc;
-            }
-            let mut left = (Aabb::INVALID, 0usize);
-            for k in 1..BINS {
-                left = (left.0.union(&bins[k - 1].0), left.1 + bins[k - 1].1);
-                let (rb, rn) = right[k];
-                if left.1 == 0 || rn == 0 {
-                    continue;
-                }
-                let cost = TRAVERSAL_COST
-                    + (half_area(&left.0) * left.1 as f64 + half_area(&rb) * rn as f64) / area;
+            sweep_bins(&boxes, &counts, &counts, |k, lb, ln, rb, rn| {
+                let cost =
+                    TRAVERSAL_COST + (half_area(lb) * ln as f64 + half_area(rb) * rn as f64) / area;
                 if best.is_none_or(|(_, c, _)| cost < c) {
-                    let overlap = half_area(&left.0.intersection(&rb));
-                    best = Some((Split::Object { axis, bin: k }, cost, overlap));
+                    let overlap = half_area(&lb.intersection(rb));
+                    let split = Split::Object {
+                        bins: centroids,
+                        bin: k,
+                    };
+                    best = Some((split, cost, overlap));
                 }
-            }
+            });
         }
         best
     }
@@ -343,28 +384,19 @@ impl SpatialBuilder<'_> {
                     _ => bins[k0] = bins[k0].union(&r.bounds),
                 }
             }
-            let mut right = [(Aabb::INVALID, 0usize); BINS];
-            let mut acc = (Aabb::INVALID, 0usize);
-            for k in (1..BINS).rev() {
-                acc = (acc.0.union(&bins[k]), acc.1 + exit[k]);
-                right[k] = acc;
-            }
-            let mut left = (Aabb::INVALID, 0usize);
-            for k in 1..BINS {
-                left = (left.0.union(&bins[k - 1]), left.1 + enter[k - 1]);
-                let (rb, rn) = right[k];
+            sweep_bins(&bins, &enter, &exit, |k, lb, ln, rb, rn| {
                 let p = plane(k);
-                if left.1 == 0 || rn == 0 || !(bounds.min[axis] < p && p < bounds.max[axis]) {
-                    continue;
+                if !(bounds.min[axis] < p && p < bounds.max[axis]) {
+                    return;
                 }
-                let duplicates = (left.1 + rn).saturating_sub(n) as f64;
+                let duplicates = (ln + rn).saturating_sub(n) as f64;
                 let cost = TRAVERSAL_COST
-                    + (half_area(&left.0) * left.1 as f64 + half_area(&rb) * rn as f64) / area
+                    + (half_area(lb) * ln as f64 + half_area(rb) * rn as f64) / area
                     + DUPLICATE_COST * duplicates;
                 if best.is_none_or(|(_, c)| cost < c) {
                     best = Some((Split::Spatial { axis, plane: p }, cost));
                 }
-            }
+            });
         }
         best
     }
@@ -464,7 +496,7 @@ impl SpatialBuilder<'_> {
         let bounds = bounds_of(&refs);
         let forced_median = depth + ceil_log2(n) >= self.depth_limit;
         if n <= 1 || (forced_median && n <= self.max_leaf) {
-            return self.leaf(node, &refs);
+            return self.leaf(node, bounds, &refs);
         }
         let mut split = None;
         if !forced_median {
@@ -483,22 +515,12 @@ impl SpatialBuilder<'_> {
                 }
             }
             if n <= self.max_leaf && best.is_none_or(|(_, cost)| n as f64 <= cost) {
-                return self.leaf(node, &refs);
+                return self.leaf(node, bounds, &refs);
             }
             split = best.map(|(s, _)| s);
         }
         let (mut left, mut right) = match split {
-            Some(Split::Object { axis, bin }) => {
-                let (mut cl, mut ch) = (f64::INFINITY, f64::NEG_INFINITY);
-                for r in &refs {
-                    let c = centroid(&r.bounds, axis);
-                    (cl, ch) = (cl.min(c), ch.max(c));
-                }
-                let scale = BINS as f64 / (ch - cl);
-                refs.into_iter().partition(|r| {
-                    ((((centroid(&r.bounds, axis) - cl) * scale) as usize).min(BINS - 1)) < bin
-                })
-            }
+            Some(Split::Object { bins, bin }) => refs.into_iter().partition(|r| bins.of(r) < bin),
             Some(Split::Spatial { axis, plane }) => {
                 self.partition_spatial(refs, axis, plane, &mut budget)
             }
@@ -510,7 +532,7 @@ impl SpatialBuilder<'_> {
             let mut all = left;
             all.append(&mut right);
             if all.len() <= self.max_leaf {
-                return self.leaf(node, &all);
+                return self.leaf(node, bounds, &all);
             }
             let c = all.iter().fold(Aabb::INVALID, |b, r| {
                 let mut b = b;
