@@ -15,7 +15,7 @@ mod common;
 mod mesh;
 
 use common::cases::in_cube;
-use common::{intersect_primitive, rng, Rng};
+use common::{binary_depth, intersect_primitive, rng, Rng};
 use proptest::prelude::*;
 use rand::RngExt;
 use std::time::Instant;
@@ -123,24 +123,6 @@ fn prim_box(tris: &[[Vec3; 3]], spheres: &[(Vec3, f32)], id: u32) -> Box3 {
         }
     };
     (lo.map(down), hi.map(up))
-}
-
-/// The deepest node of a binary BVH (root = 0).
-fn binary_depth(bvh: &Bvh<'_>) -> usize {
-    fn go(bvh: &Bvh<'_>, i: usize, d: usize) -> usize {
-        let n = bvh.nodes[i];
-        if n.is_leaf() {
-            d
-        } else {
-            let a = n.first_index as usize;
-            go(bvh, a, d + 1).max(go(bvh, a + 1, d + 1))
-        }
-    }
-    if bvh.nodes.is_empty() {
-        0
-    } else {
-        go(bvh, 0, 0)
-    }
 }
 
 /// What a check found, for the fill reports.

@@ -8,10 +8,10 @@
 mod common;
 
 use common::cases::in_cube;
-use common::{intersect_primitive, rng, Rng};
+use common::{binary_depth, intersect_primitive, rng, Rng};
 use rand::RngExt;
 use whitted::bvh::{
-    build_bvh, build_bvh4, build_bvh8, BuildQuality, Bvh, Bvh4Stack, Bvh8Stack, OwnedBvh,
+    build_bvh, build_bvh4, build_bvh8, BuildQuality, Bvh4Stack, Bvh8Stack, OwnedBvh,
     MAX_TRAVERSAL_DEPTH,
 };
 use whitted::{Ray, Vec3};
@@ -60,21 +60,6 @@ fn reference_counts(owned: &OwnedBvh, primitives: usize) -> Vec<usize> {
         counts[id as usize] += 1;
     }
     counts
-}
-
-/// The deepest leaf of a binary BVH (root = 0).
-fn depth(bvh: &Bvh<'_>) -> usize {
-    let mut deepest = 0;
-    let mut stack = vec![(0usize, 0usize)];
-    while let Some((i, d)) = stack.pop() {
-        let n = bvh.nodes[i];
-        deepest = deepest.max(d);
-        if !n.is_leaf() {
-            let a = n.first_index as usize;
-            stack.extend([(a, d + 1), (a + 1, d + 1)]);
-        }
-    }
-    deepest
 }
 
 /// Rays from the cube `center + [-2s, 2s]^3`, half of them aimed at a point of a random
@@ -293,9 +278,9 @@ fn adversarial_inputs_stay_within_the_depth() {
         let bvh = owned.as_bvh();
         assert_eq!(bvh.validate(tris.len()), Ok(()), "{name}");
         assert!(
-            depth(&bvh) <= MAX_TRAVERSAL_DEPTH,
+            binary_depth(&bvh) <= MAX_TRAVERSAL_DEPTH,
             "{name}: depth {}",
-            depth(&bvh)
+            binary_depth(&bvh)
         );
         let refs = owned.bvh2.primitive_indices.len();
         assert!(

@@ -10,6 +10,7 @@ pub mod cases;
 pub use cases::{rng, Rng};
 use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
+use whitted::bvh::Bvh;
 use whitted::{ray_sphere, ray_triangle, Hit, Ray, Vec3};
 
 /// Extreme scalars: signed zeros, subnormals, the largest finite, infinities, NaN, 1 ± ulp.
@@ -93,4 +94,23 @@ pub fn intersect_primitive(
             ray_sphere(ray, c, r)
         }
     }
+}
+
+/// The depth of the deepest node of a binary BVH (root = 0; 0 for an empty one).
+pub fn binary_depth(bvh: &Bvh<'_>) -> usize {
+    let mut deepest = 0;
+    let mut stack = if bvh.nodes.is_empty() {
+        vec![]
+    } else {
+        vec![(0usize, 0usize)]
+    };
+    while let Some((i, d)) = stack.pop() {
+        let n = bvh.nodes[i];
+        deepest = deepest.max(d);
+        if !n.is_leaf() {
+            let a = n.first_index as usize;
+            stack.extend([(a, d + 1), (a + 1, d + 1)]);
+        }
+    }
+    deepest
 }
