@@ -3,7 +3,7 @@
 //! procedural mesh and a random soup, for coherent shadow rays toward a light, incoherent rays
 //! in every octant, segments starting behind their origin, invalid rays and batch lengths that
 //! are not multiples of eight; a truncated block array is reported as the single-ray query
-//! reports it.
+//! reports it; an empty tree answers every ray `false`.
 #![cfg(feature = "obvhs")]
 
 mod common;
@@ -15,7 +15,9 @@ mod mesh;
 use common::cases::{in_cube, unit_dvec};
 use common::{rng, Rng};
 use rand::RngExt;
-use whitted::bvh::{build_bvh8, BuildQuality, Bvh8PacketStack, Bvh8Stack, BvhError, ValidBvh8};
+use whitted::bvh::{
+    build_bvh8, BuildQuality, Bvh8, Bvh8PacketStack, Bvh8Stack, BvhError, ValidBvh8,
+};
 use whitted::{Ray, Triangle4, Vec3};
 
 /// The procedural ~100k-triangle mesh without its zero-area triangles.
@@ -204,5 +206,23 @@ fn packets_report_a_truncated_block_array() {
                 assert_eq!(s, &Ok(*o));
             }
         }
+    }
+}
+
+#[test]
+fn an_empty_tree_occludes_nothing() {
+    // The empty scene: no root node for a packet walk to read (it once read node 0 anyway).
+    let valid = Bvh8::new(&[], &[]).validated(0).unwrap();
+    let rays = random_rays(&mut rng(3), Vec3::splat(-1.0), Vec3::splat(1.0), 19);
+    for fast in [false, true] {
+        let mut out = vec![true; rays.len()];
+        let mut scratch = Bvh8PacketStack::new();
+        if fast {
+            valid.occluded_triangles_fast_packets(&mut scratch, &rays, &[], &mut out)
+        } else {
+            valid.occluded_triangles_packets(&mut scratch, &rays, &[], &mut out)
+        }
+        .unwrap();
+        assert_eq!(out, vec![false; rays.len()], "fast {fast}");
     }
 }

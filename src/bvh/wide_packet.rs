@@ -168,8 +168,10 @@ impl<const W: usize> ValidWideBvh<'_, W> {
         out: &mut [bool],
     ) -> Result<(), BvhError> {
         const { assert!(N >= wide_stack_size(W)) };
+        // An empty tree (an empty scene) has no root for the packet walk to read: the
+        // single-ray loop answers it (every answer `false`).
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        if W % 8 == 0 {
+        if W % 8 == 0 && !self.bvh.nodes.is_empty() {
             if let Some(avx) = Avx::detect() {
                 // SAFETY: `detect` found AVX2; the tree is validated and `N` large enough.
                 return unsafe { self.packets_avx::<N>(avx, test, scratch, rays, blocks, out) };
