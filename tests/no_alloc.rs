@@ -186,7 +186,7 @@ fn the_wide_bvhs_never_allocate() {
     let blocked = bvh.occluded_triangles(&ray, &blocks).unwrap()
         && bvh8.occluded_triangles(&ray, &blocks8).unwrap();
     let validated = bvh.validate(tris.len()).and(bvh8.validate(tris.len()));
-    // The packet occlusion queries, on a scratch made before the count starts.
+    // The packet queries, on a scratch made before the count starts.
     let valid8 = bvh8.validated(tris.len()).unwrap();
     let rays: [whitted::Ray; 11] =
         std::array::from_fn(|i| whitted::Ray::new(Vec3::new(0.05 * i as f32, 0.0, 0.0), -Vec3::Z));
@@ -199,8 +199,17 @@ fn the_wide_bvhs_never_allocate() {
             &blocks8,
             &mut packets[1],
         ));
+    // And the closest-hit packet queries.
+    let mut nearest = [[None; 11]; 2];
+    let nearest_ok = valid8
+        .closest_triangles_packets(&mut scratch, &rays, &blocks8, &mut nearest[0])
+        .and(valid8.closest_triangles_fast_packets(&mut scratch, &rays, &blocks8, &mut nearest[1]));
     let after = allocations();
     assert!(packets_ok.is_ok() && packets == [[true; 11]; 2]);
+    assert!(nearest_ok.is_ok());
+    for n in nearest.iter().flatten() {
+        assert_eq!(n.map(|(id, h)| (id, h.t)), Some((0, 1.0)));
+    }
     assert_eq!(hit.map(|(id, h)| (id, h.t)), Some((0, 1.0)));
     assert_eq!(hit8.map(|(id, h)| (id, h.t)), Some((0, 1.0)));
     assert!(blocked && validated.is_ok() && stats.transmission_rays > 0);

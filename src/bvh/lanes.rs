@@ -288,6 +288,15 @@ pub(crate) mod avx {
         pub(crate) fn le_mask(self, b: Self) -> u32 {
             (unsafe { _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(self.0, b.0)) }) as u32
         }
+        /// Lane-wise `if t0[i] <= t1[i] && t0[i] < self[i] { t0[i] } else { self[i] }`: a
+        /// running minimum of the entry distances `t0` of the boxes a slab test hits.
+        #[inline(always)]
+        pub(crate) fn min_where_le(self, t0: Self, t1: Self) -> Self {
+            unsafe {
+                let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(t0.0, t1.0);
+                Self(_mm256_blendv_ps(self.0, _mm256_min_ps(t0.0, self.0), hit))
+            }
+        }
     }
 }
 
@@ -341,8 +350,8 @@ mod tests {
         }
     }
 
-    /// The AVX lanes equal two SSE/portable halves bit for bit (on a CPU with AVX2; elsewhere
-    /// there is nothing to compare).
+    /// The AVX lanes equal two SSE/portable halves bit for bit, and `min_where_le` its scalar
+    /// definition (on a CPU with AVX2; elsewhere there is nothing to compare).
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[test]
     fn avx_lanes_match_two_four_lane_halves_bit_for_bit() {
@@ -382,6 +391,13 @@ mod tests {
             };
             assert_eq!(fa.le_mask(fb), le(0) | le(4) << 4);
             assert_eq!(bits(F8::splat(avx, a[0]).to_array()), [a[0].to_bits(); 8]);
+            let c: [f32; 8] = core::array::from_fn(|_| draw());
+            let want: [u32; 8] = core::array::from_fn(|i| {
+                let take = b[i] <= c[i] && b[i] < a[i];
+                if take { b[i] } else { a[i] }.to_bits()
+            });
+            let fc = F8::load(avx, &c);
+            assert_eq!(bits(fa.min_where_le(fb, fc).to_array()), want);
         }
     }
 }

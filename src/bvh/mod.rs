@@ -41,6 +41,7 @@ mod validate;
 mod wide_build;
 mod wide_node;
 mod wide_packet;
+mod wide_packet_closest;
 mod wide_traverse;
 mod wide_validate;
 

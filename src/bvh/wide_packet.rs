@@ -1,6 +1,9 @@
 //! Occlusion of many rays in packets of up to eight: one walk of a validated 8-wide BVH per
 //! packet, each ray going only where its own box tests go, so that every answer is the
-//! single-ray walk's.
+//! single-ray walk's. The packets' scratch, which the closest-hit packets
+//! (`wide_packet_closest`) share.
+
+use super::wide_packet_closest::{ClosestRays, PacketPending};
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::lanes::avx::Avx;
@@ -17,32 +20,45 @@ use super::wide_validate::ValidWideBvh;
 use crate::{Ray, Triangle4, Vec3, WatertightRay};
 
 /// The most rays a packet walk takes at once.
-const PACKET: usize = 8;
+pub(super) const PACKET: usize = 8;
 
-/// The scratch of the packet occlusion queries
-/// ([`ValidWideBvh::occluded_triangles_packets`]): a traversal stack of `N` entries and the
-/// per-ray set-up of a packet's eight rays (about 8 KB for [`Bvh8PacketStack`]). Make one per
-/// thread and reuse it across batches, as a [`WideStack`](crate::bvh::WideStack): nothing in
-/// it is initialised per query.
+/// The scratch of the packet queries ([`ValidWideBvh::occluded_triangles_packets`],
+/// [`ValidWideBvh::closest_triangles_packets`]): two traversal stacks of `N` entries (the
+/// single-ray walk's and the closest-hit packet walk's) and the per-ray state of a packet's
+/// eight rays (about 17 KB for [`Bvh8PacketStack`]). Make one per thread and reuse it across
+/// batches, as a [`WideStack`](crate::bvh::WideStack): nothing in it is initialised per
+/// query.
 ///
 /// ```
 /// let scratch = whitted::bvh::Bvh8PacketStack::new();
-/// assert!(core::mem::size_of_val(&scratch) < 9 * 1024);
+/// assert!(core::mem::size_of_val(&scratch) < 18 * 1024);
 /// ```
 #[derive(Clone)]
 pub struct WidePacketStack<const N: usize> {
-    stack: WideStack<N>,
+    pub(super) stack: WideStack<N>,
     // Read by the packet walks, which only x86 CPUs with AVX2 take.
     #[cfg_attr(
         not(any(target_arch = "x86", target_arch = "x86_64")),
         allow(dead_code)
     )]
-    rays: [PacketRay; PACKET],
+    pub(super) rays: [PacketRay; PACKET],
     #[cfg_attr(
         not(any(target_arch = "x86", target_arch = "x86_64")),
         allow(dead_code)
     )]
-    pre: [WatertightRay; PACKET],
+    pub(super) pre: [WatertightRay; PACKET],
+    /// The closest-hit packet walk's stack (a pending child with its rays).
+    #[cfg_attr(
+        not(any(target_arch = "x86", target_arch = "x86_64")),
+        allow(dead_code)
+    )]
+    pub(super) pending: [PacketPending; N],
+    /// The closest-hit packet walk's per-ray state.
+    #[cfg_attr(
+        not(any(target_arch = "x86", target_arch = "x86_64")),
+        allow(dead_code)
+    )]
+    pub(super) closest: ClosestRays,
 }
 
 /// The packet scratch of an 8-wide BVH: [`WidePacketStack`] with
@@ -65,6 +81,8 @@ impl<const N: usize> WidePacketStack<N> {
             stack: WideStack::new(),
             rays: [PacketRay::UNUSED; PACKET],
             pre: [WatertightRay::new(&Ray::new(Vec3::ZERO, Vec3::Z)); PACKET],
+            pending: [PacketPending::EMPTY; N],
+            closest: ClosestRays::new(),
         }
     }
 }
@@ -79,7 +97,7 @@ impl<const N: usize> Default for WidePacketStack<N> {
 /// The triangle test of a packet query: the watertight one ([`Triangle4::any_valid`]) or
 /// Möller–Trumbore ([`Triangle4::any_fast_valid`]).
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Test {
+pub(super) enum Test {
     Watertight,
     Fast,
 }
@@ -169,9 +187,10 @@ impl<const W: usize> ValidWideBvh<'_, W> {
     ) -> Result<(), BvhError> {
         const { assert!(N >= wide_stack_size(W)) };
         // An empty tree (an empty scene) has no root for the packet walk to read: the
-        // single-ray loop answers it (every answer `false`).
+        // single-ray loop answers it (every answer `false`). The walk's 8×8 matrix of rays by
+        // children takes 8-wide nodes only.
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        if W % 8 == 0 && !self.bvh.nodes.is_empty() {
+        if W == 8 && !self.bvh.nodes.is_empty() {
             if let Some(avx) = Avx::detect() {
                 // SAFETY: `detect` found AVX2; the tree is validated and `N` large enough.
                 return unsafe { self.packets_avx::<N>(avx, test, scratch, rays, blocks, out) };
@@ -222,7 +241,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
         }
     }
 
-    /// [`ValidWideBvh::packets`] on an AVX2 CPU, for `W` a multiple of 8.
+    /// [`ValidWideBvh::packets`] on an AVX2 CPU, for `W == 8`.
     ///
     /// # Safety
     /// `N >= wide_stack_size(W)` (the token proves AVX2, validation the tree).
@@ -322,7 +341,9 @@ impl<const W: usize> ValidWideBvh<'_, W> {
         live: u32,
         blocks: &[Triangle4],
     ) -> Result<u32, BvhError> {
-        let WidePacketStack { stack, rays, pre } = scratch;
+        let WidePacketStack {
+            stack, rays, pre, ..
+        } = scratch;
         let (stack, rays, pre) = (&mut stack.entries, &*rays, &*pre);
         let nodes = self.bvh.nodes;
         let hit = |block: &Triangle4, r: usize| match (test, chunk.get(r)) {
@@ -412,7 +433,11 @@ impl<const W: usize> ValidWideBvh<'_, W> {
 /// `answer`'s value, or `none` with its error kept in `status` unless `status` already holds
 /// one (the packet queries report the first error and answer every ray).
 #[inline(always)]
-fn or_record<T>(answer: Result<T, BvhError>, none: T, status: &mut Result<(), BvhError>) -> T {
+pub(super) fn or_record<T>(
+    answer: Result<T, BvhError>,
+    none: T,
+    status: &mut Result<(), BvhError>,
+) -> T {
     answer.unwrap_or_else(|e| {
         *status = status.and(Err(e));
         none
@@ -424,7 +449,7 @@ fn or_record<T>(answer: Result<T, BvhError>, none: T, status: &mut Result<(), Bv
 /// "Transposing a Bit Matrix", three rounds of delta swaps).
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[inline(always)]
-fn transpose8(mut x: u64) -> u64 {
+pub(super) fn transpose8(mut x: u64) -> u64 {
     let t = (x ^ (x >> 7)) & 0x00AA_00AA_00AA_00AA;
     x = x ^ t ^ (t << 7);
     let t = (x ^ (x >> 14)) & 0x0000_CCCC_0000_CCCC;

@@ -349,43 +349,51 @@ impl<L: Lanes, const W: usize> SlabRay<L, W> {
         const { assert!(W % 4 == 0 && W > 0 && W <= 32) };
         let mut mask = 0u32;
         let mut t_entry = [0.0f32; W];
-        let pad_products = PAD && self.pad_products;
-        let t_start = if pad_products { f32::INFINITY } else { t_far };
         for group in 0..W / L::LANES {
             let start = L::LANES * group;
-            let mut t0 = self.t_min;
-            let mut t1 = self.t_min.splat_as(t_start);
-            for axis in 0..3 {
-                let (Some(o), Some(inv), Some(inv_far), Some(&entry), Some(&exit)) = (
-                    self.neg_origin.get(axis),
-                    self.inv.get(axis),
-                    self.inv_far.get(axis),
-                    self.entry.get(axis),
-                    self.exit.get(axis),
-                ) else {
-                    continue;
-                };
-                let (Some(entry), Some(exit)) = (
-                    o.load_from(node.row_at(entry), start),
-                    o.load_from(node.row_at(exit), start),
-                ) else {
-                    continue;
-                };
-                let near = entry.plus(*o).times(*inv);
-                let far = exit.plus(*o).times(*inv_far);
-                t0 = near.max_or_b(t0);
-                t1 = far.min_or_b(t1);
-            }
-            if pad_products {
-                t1 = t1
-                    .times(t1.splat_as(SLAB_FAR_SCALE))
-                    .max_or_b(t1.times(t1.splat_as(SLAB_FAR_SCALE_NEG)))
-                    .min_or_b(t1.splat_as(t_far));
-            }
+            let (t0, t1) = self.group::<PAD>(node, start, t_far);
             mask |= t0.le_bits(t1) << start;
             t0.store_to(&mut t_entry, start);
         }
         (mask, t_entry)
+    }
+
+    /// The group of children `start .. start + L::LANES` of [`SlabRay::test_groups`]: their
+    /// entry and exit distances `(t0, t1)`; a box is hit where `t0 <= t1`.
+    #[inline(always)]
+    fn group<const PAD: bool>(&self, node: &WideNode<W>, start: usize, t_far: f32) -> (L, L) {
+        let pad_products = PAD && self.pad_products;
+        let t_start = if pad_products { f32::INFINITY } else { t_far };
+        let mut t0 = self.t_min;
+        let mut t1 = self.t_min.splat_as(t_start);
+        for axis in 0..3 {
+            let (Some(o), Some(inv), Some(inv_far), Some(&entry), Some(&exit)) = (
+                self.neg_origin.get(axis),
+                self.inv.get(axis),
+                self.inv_far.get(axis),
+                self.entry.get(axis),
+                self.exit.get(axis),
+            ) else {
+                continue;
+            };
+            let (Some(entry), Some(exit)) = (
+                o.load_from(node.row_at(entry), start),
+                o.load_from(node.row_at(exit), start),
+            ) else {
+                continue;
+            };
+            let near = entry.plus(*o).times(*inv);
+            let far = exit.plus(*o).times(*inv_far);
+            t0 = near.max_or_b(t0);
+            t1 = far.min_or_b(t1);
+        }
+        if pad_products {
+            t1 = t1
+                .times(t1.splat_as(SLAB_FAR_SCALE))
+                .max_or_b(t1.times(t1.splat_as(SLAB_FAR_SCALE_NEG)))
+                .min_or_b(t1.splat_as(t_far));
+        }
+        (t0, t1)
     }
 }
 
@@ -531,7 +539,8 @@ impl PacketRay {
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[inline(always)]
     pub(super) fn rows<const W: usize>(&self) -> PacketRows<W> {
-        let (entry, exit) = OctantRows::<W>::of(self.octant);
+        // `octant` is below 8 (`octant()`'s three bits): the mask spares the check.
+        let (entry, exit) = OctantRows::<W>::of(self.octant & 7);
         PacketRows { entry, exit }
     }
 
@@ -547,9 +556,34 @@ impl PacketRay {
         node: &WideNode<W>,
         rows: &PacketRows<W>,
     ) -> u32 {
+        self.slab::<W>(avx, rows)
+            .test_groups::<false>(node, self.t_far)
+            .0
+    }
+
+    /// The first eight children of `node` (all of an 8-wide node's) against the segment whose
+    /// padded far end is `t_far` (a closest-hit walk's, which shrinks): their entry and exit
+    /// distances `(t0, t1)`, a box hit where `t0 <= t1`, exactly `SlabRay8::<W>::new(ray)`'s
+    /// (its `test(node, t_far)` is the mask of `t0 <= t1` and the entries `t0`).
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[inline(always)]
+    pub(super) fn test_lanes<const W: usize>(
+        &self,
+        avx: Avx,
+        node: &WideNode<W>,
+        rows: &PacketRows<W>,
+        t_far: f32,
+    ) -> (F8, F8) {
+        self.slab::<W>(avx, rows).group::<false>(node, 0, t_far)
+    }
+
+    /// The 8-lane slab test of this ray with `rows`.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[inline(always)]
+    fn slab<const W: usize>(&self, avx: Avx, rows: &PacketRows<W>) -> SlabRay<F8, W> {
         let PacketRows { entry, exit } = *rows;
         let lanes = |rows: &[[f32; 8]; 3]| rows.each_ref().map(|r| F8::load(avx, r));
-        let slab = SlabRay::<F8, W> {
+        SlabRay::<F8, W> {
             neg_origin: lanes(&self.neg_origin),
             inv: lanes(&self.inv),
             inv_far: lanes(&self.inv_far),
@@ -557,8 +591,7 @@ impl PacketRay {
             entry,
             exit,
             t_min: F8::load(avx, &self.t_min),
-        };
-        slab.test_groups::<false>(node, self.t_far).0
+        }
     }
 }
 
@@ -2290,7 +2323,9 @@ mod tests {
 
     /// A packet ray's node test ([`PacketRay::test`], with its octant's rows) is the
     /// single-ray 8-lane test (`SlabRay8`) and the four-lane one, mask for mask, on every
-    /// node of a tree and rays in every octant, axis-aligned ones with signed zeros among them.
+    /// node of a tree and rays in every octant, axis-aligned ones with signed zeros among them;
+    /// [`PacketRay::test_lanes`] gives `SlabRay8`'s masks and entry bits at a closest-hit
+    /// walk's shrunk far bound too.
     #[cfg(all(feature = "obvhs", any(target_arch = "x86", target_arch = "x86_64")))]
     #[test]
     fn packet_ray_test_is_the_single_ray_test() {
@@ -2305,11 +2340,20 @@ mod tests {
             let rows = packet.rows::<8>();
             let (eight, four) = (SlabRay8::<8>::new(avx, ray), SlabRay4::<8>::new(ray));
             let t_far = far_bound(ray.t_max);
+            // A closest-hit walk's shrunk far bound as well as the ray's own.
+            let shrunk = far_bound(0.3 * ray.t_max.min(1e3));
             for node in nodes.iter() {
                 let mask = packet.test::<8>(avx, node, &rows);
                 assert_eq!(mask, eight.test(node, t_far).0, "{ray:?}");
                 assert_eq!(mask, four.test(node, t_far).0, "{ray:?}");
                 hits += mask.count_ones() as usize;
+                for t in [t_far, shrunk] {
+                    let (t0, t1) = packet.test_lanes::<8>(avx, node, &rows, t);
+                    let (want, want_entries) = eight.test(node, t);
+                    assert_eq!(t0.le_mask(t1), want, "{ray:?}");
+                    let entries = t0.to_array().map(f32::to_bits);
+                    assert_eq!(entries, want_entries.map(f32::to_bits));
+                }
             }
         }
         assert!(hits > 5_000, "{hits}");

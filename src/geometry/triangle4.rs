@@ -41,6 +41,45 @@ pub struct Triangle4 {
     pub n: [[f32; 4]; 3],
 }
 
+/// The body of [`Triangle4::closest_deferred`] and `closest_deferred_inline`, which differ
+/// only in how they are inlined: `$self` the block, `$pre` the ray's set-up, `$ray` the ray,
+/// `$t_max` the segment's end.
+macro_rules! closest_deferred_body {
+    ($self:ident, $pre:ident, $ray:ident, $t_max:ident) => {{
+        if !$pre.valid {
+            return None;
+        }
+        let lanes = $self.lanes($pre, $ray.t_min, $t_max)?;
+        if lanes.fallback != 0 {
+            return $self.closest_deferred_fallback(
+                $pre,
+                &Ray {
+                    t_max: $t_max,
+                    ..*$ray
+                },
+            );
+        }
+        // Only fast lanes: every `t` lies in the ray's interval, so the sequential loop keeps
+        // the first lane of the smallest `t` (a later lane must be strictly nearer).
+        let mut todo = lanes.fast;
+        if todo == 0 {
+            return None;
+        }
+        let mut lane = todo.trailing_zeros() as usize;
+        let mut t = lanes.t(lane);
+        todo &= todo - 1;
+        while todo != 0 {
+            let l = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            let tl = lanes.t(l);
+            if tl < t {
+                (lane, t) = (l, tl);
+            }
+        }
+        Some(Deferred::pending(lane, t, lanes.uvw(lane)))
+    }};
+}
+
 impl Triangle4 {
     /// A block with no triangle (every lane unused, vertices zero).
     ///
@@ -139,6 +178,34 @@ impl Triangle4 {
             ))
         };
         Some((id, [v(&self.a)?, v(&self.b)?, v(&self.c)?]))
+    }
+
+    /// True if lane `lane` of `self` and lane `other_lane` of `other` hold the same
+    /// primitive with the same bits: id, vertices and normal, so that a hit on either is
+    /// the same hit, to the bit (a primitive referenced from two leaves, as spatial splits
+    /// make). False for an unused or out-of-range lane.
+    #[cfg_attr(
+        not(any(target_arch = "x86", target_arch = "x86_64")),
+        allow(dead_code)
+    )]
+    pub(crate) fn same_lane(&self, lane: usize, other: &Triangle4, other_lane: usize) -> bool {
+        let bits = |t: &Triangle4, l: usize| -> Option<[u32; 13]> {
+            let id = *t.ids.get(l)?;
+            if id == u32::MAX {
+                return None;
+            }
+            let mut out = [id; 13];
+            for (k, rows) in [&t.a, &t.b, &t.c, &t.n].into_iter().enumerate() {
+                for (axis, row) in rows.iter().enumerate() {
+                    *out.get_mut(1 + 3 * k + axis)? = row.get(l)?.to_bits();
+                }
+            }
+            Some(out)
+        };
+        match (bits(self, lane), bits(other, other_lane)) {
+            (Some(x), Some(y)) => x == y,
+            _ => false,
+        }
     }
 
     /// The nearest hit of `ray` among the used lanes, with its lane: exactly (bit for bit,
@@ -299,31 +366,24 @@ impl Triangle4 {
         ray: &Ray,
         t_max: f32,
     ) -> Option<Deferred> {
-        if !pre.valid {
-            return None;
-        }
-        let lanes = self.lanes(pre, ray.t_min, t_max)?;
-        if lanes.fallback != 0 {
-            return self.closest_deferred_fallback(pre, &Ray { t_max, ..*ray });
-        }
-        // Only fast lanes: every `t` lies in the ray's interval, so the sequential loop keeps
-        // the first lane of the smallest `t` (a later lane must be strictly nearer).
-        let mut todo = lanes.fast;
-        if todo == 0 {
-            return None;
-        }
-        let mut lane = todo.trailing_zeros() as usize;
-        let mut t = lanes.t(lane);
-        todo &= todo - 1;
-        while todo != 0 {
-            let l = todo.trailing_zeros() as usize;
-            todo &= todo - 1;
-            let tl = lanes.t(l);
-            if tl < t {
-                (lane, t) = (l, tl);
-            }
-        }
-        Some(Deferred::pending(lane, t, lanes.uvw(lane)))
+        closest_deferred_body!(self, pre, ray, t_max)
+    }
+
+    /// [`Triangle4::closest_deferred`], always inlined: for the closest-hit packet walk,
+    /// whose size makes the compiler call the `#[inline]` one out of line (a call per block
+    /// test: 5 % more instructions on the bench's bunny diffuse rays). The body is the same
+    /// macro's, not a call of one function from the other: with `closest_deferred` a wrapper
+    /// of this one, the single-ray walk that inlines it came out with 4.9 % more
+    /// instructions (`docs/performance.md`, phase 20).
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[inline(always)]
+    pub(crate) fn closest_deferred_inline(
+        &self,
+        pre: &WatertightRay,
+        ray: &Ray,
+        t_max: f32,
+    ) -> Option<Deferred> {
+        closest_deferred_body!(self, pre, ray, t_max)
     }
 
     /// [`Triangle4::closest_deferred`] for a block with some lane on the f64 path: the
