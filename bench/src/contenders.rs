@@ -49,9 +49,9 @@ pub struct WhittedWide<'a, const W: usize> {
     pub bvh: ValidWideBvh<'a, W>,
     pub blocks: &'a [Triangle4],
     pub fast: bool,
-    /// Occlusion in packets of up to eight consecutive rays
-    /// (`occluded_triangles_packets`, `occluded_triangles_fast_packets`); `false`: ray by
-    /// ray (`whitted-1ray`, `whitted-mt-1ray`).
+    /// Closest hits and occlusion in packets of up to eight consecutive rays
+    /// (`closest_triangles_packets`, `occluded_triangles_packets` and their `_fast_` twins);
+    /// `false`: ray by ray (`whitted-1ray`, `whitted-mt-1ray`).
     pub packets: bool,
     /// The tree is the `--with-spatial` one (`whitted-spatial`: `BuildQuality::Spatial`).
     pub spatial: bool,
@@ -71,10 +71,11 @@ impl<const W: usize> Contender for WhittedWide<'_, W> {
     }
 
     fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {
-        if self.fast {
-            self.closest_loop::<true>(rays, out)
-        } else {
-            self.closest_loop::<false>(rays, out)
+        match (self.fast, self.packets) {
+            (false, true) => self.closest_packets::<false>(rays, out),
+            (true, true) => self.closest_packets::<true>(rays, out),
+            (false, false) => self.closest_loop::<false>(rays, out),
+            (true, false) => self.closest_loop::<true>(rays, out),
         }
     }
 
@@ -123,6 +124,34 @@ impl<const W: usize> WhittedWide<'_, W> {
                     .occluded_triangles_with(&mut stack, ray, self.blocks)
             };
             *o = hit.unwrap_or(false);
+        }
+    }
+
+    /// The closest hits of one triangle test in packets, as [`WhittedWide::closest_loop`]:
+    /// 64 rays at a time (eight packets), into a buffer of the queries' answers.
+    #[inline(never)]
+    fn closest_packets<const FAST: bool>(&self, rays: &[Ray], out: &mut [Nearest]) {
+        let mut scratch = Bvh8PacketStack::new();
+        let mut answers = [None; 64];
+        for (rays, out) in rays.chunks(64).zip(out.chunks_mut(64)) {
+            let answers = &mut answers[..rays.len()];
+            let status = if FAST {
+                self.bvh
+                    .closest_triangles_fast_packets(&mut scratch, rays, self.blocks, answers)
+            } else {
+                self.bvh
+                    .closest_triangles_packets(&mut scratch, rays, self.blocks, answers)
+            };
+            status.expect("a validated tree over its own blocks");
+            for (o, a) in out.iter_mut().zip(answers.iter()) {
+                *o = match a {
+                    Some((prim, h)) => Nearest {
+                        prim: *prim,
+                        t: h.t,
+                    },
+                    None => Nearest::MISS,
+                };
+            }
         }
     }
 

@@ -57,12 +57,12 @@ struct Args {
     /// also time whitted's binary traversal over obvhs's Bvh2 (contender `whitted-bvh2`)
     #[argh(switch)]
     with_bvh2: bool,
-    /// also time whitted's 8-wide contenders with occlusion ray by ray instead of in packets
-    /// (`whitted-1ray`, `whitted-mt-1ray`)
+    /// also time whitted's 8-wide contenders ray by ray instead of in packets, closest hits
+    /// and occlusion (`whitted-1ray`, `whitted-mt-1ray`)
     #[argh(switch)]
     with_1ray: bool,
     /// also time whitted's 8-wide walk over a spatial-split build (`BuildQuality::Spatial`,
-    /// contender `whitted-spatial`, shadow rays in packets)
+    /// contender `whitted-spatial`, in packets)
     #[argh(switch)]
     with_spatial: bool,
     /// time only these contenders (repeatable; default: all); whitted always runs first, as
@@ -380,7 +380,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         fast: true,
         ..whitted8
     };
-    // Both again with occlusion ray by ray: what the packets gain.
+    // Both again ray by ray: what the packets gain.
     let whitted8_1ray = WhittedWide {
         packets: false,
         ..whitted8
