@@ -12,9 +12,8 @@ mod common;
 #[path = "../examples/common/mesh.rs"]
 mod mesh;
 
-use common::cases::{in_cube, unit_dvec};
+use common::cases::{in_cube, incoherent_segments};
 use common::{rng, Rng};
-use rand::RngExt;
 use whitted::bvh::{
     build_bvh8, BuildQuality, Bvh8, Bvh8PacketStack, Bvh8Stack, BvhError, ValidBvh8,
 };
@@ -51,27 +50,6 @@ fn shadow_rays(lo: Vec3, hi: Vec3, y0: f32, light: Vec3, n: usize) -> Vec<Ray> {
         }
     }
     rays
-}
-
-/// Incoherent segments from random points in random directions (every octant), some of them
-/// starting behind their origin (`t_min < 0`), some invalid (NaN, zero or infinite parts).
-fn random_rays(rng: &mut Rng, lo: Vec3, hi: Vec3, n: usize) -> Vec<Ray> {
-    (0..n)
-        .map(|i| {
-            let o = lo + (hi - lo) * Vec3::new(rng.random(), rng.random(), rng.random());
-            let d = unit_dvec(rng).as_vec3();
-            let len = rng.random_range(0.01f32..2.0) * (hi - lo).length();
-            match i % 41 {
-                0 => Ray::segment(o, d, -0.5, len),
-                1 => Ray::segment(o, Vec3::new(f32::NAN, 0.0, 1.0), 0.0, len),
-                2 => Ray::segment(o, Vec3::ZERO, 0.0, len),
-                3 => Ray::segment(Vec3::new(0.0, f32::INFINITY, 0.0), d, 0.0, len),
-                4 => Ray::segment(o, d, 0.0, f32::INFINITY),
-                5 => Ray::segment(o, d, len, 0.5 * len),
-                _ => Ray::segment(o, d, 0.0, len),
-            }
-        })
-        .collect()
 }
 
 /// Both packet queries against their single-ray queries, on the whole batch and on a few
@@ -132,7 +110,7 @@ fn packets_answer_as_single_rays_on_the_procedural_mesh() {
         a > 200 && a < 3400 && b > 200 && b < 3400,
         "{a} {b} of 3600"
     );
-    let random = random_rays(&mut rng(0x9ac4e7), lo, hi, 3000);
+    let random = incoherent_segments(&mut rng(0x9ac4e7), lo, hi, 3000);
     let [a, b] = check(&valid, &blocks, &random);
     assert!(
         a > 100 && a < 2900 && b > 100 && b < 2900,
@@ -151,7 +129,7 @@ fn packets_answer_as_single_rays_on_a_random_soup() {
     let shadow = shadow_rays(lo, hi, 0.0, Vec3::new(1.0, 14.0, -2.0), 50);
     let [a, _] = check(&valid, &blocks, &shadow);
     assert!(a > 100 && a < 2400, "{a} of 2500");
-    let random = random_rays(&mut r, lo, hi, 4000);
+    let random = incoherent_segments(&mut r, lo, hi, 4000);
     let [a, _] = check(&valid, &blocks, &random);
     assert!(a > 100 && a < 3900, "{a} of 4000");
 }
@@ -163,7 +141,7 @@ fn four_wide_trees_answer_ray_by_ray() {
     let owned = whitted::bvh::build_bvh4(&tris, &[], BuildQuality::Medium);
     let blocks = owned.triangle_blocks(&tris);
     let valid = owned.as_bvh4().validated(tris.len()).unwrap();
-    let rays = random_rays(&mut rng(12), Vec3::splat(-6.0), Vec3::splat(6.0), 500);
+    let rays = incoherent_segments(&mut rng(12), Vec3::splat(-6.0), Vec3::splat(6.0), 500);
     let mut stack = whitted::bvh::Bvh4Stack::new();
     let mut out = vec![false; rays.len()];
     valid
@@ -213,7 +191,7 @@ fn packets_report_a_truncated_block_array() {
 fn an_empty_tree_occludes_nothing() {
     // The empty scene: no root node for a packet walk to read (it once read node 0 anyway).
     let valid = Bvh8::new(&[], &[]).validated(0).unwrap();
-    let rays = random_rays(&mut rng(3), Vec3::splat(-1.0), Vec3::splat(1.0), 19);
+    let rays = incoherent_segments(&mut rng(3), Vec3::splat(-1.0), Vec3::splat(1.0), 19);
     for fast in [false, true] {
         let mut out = vec![true; rays.len()];
         let mut scratch = Bvh8PacketStack::new();

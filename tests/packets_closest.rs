@@ -15,7 +15,7 @@ mod common;
 #[path = "../examples/common/mesh.rs"]
 mod mesh;
 
-use common::cases::{in_cube, unit_dvec};
+use common::cases::{in_cube, incoherent_segments, unit_dvec};
 use common::{rng, Rng};
 use rand::RngExt;
 use whitted::bvh::{
@@ -81,27 +81,6 @@ fn bounce_rays(rng: &mut Rng, rays: &[Ray], answers: &[Nearest], lift: f32) -> V
                 d = -d;
             }
             Some(Ray::segment(hit.point + n * lift, d, 0.0, f32::INFINITY))
-        })
-        .collect()
-}
-
-/// Incoherent segments from random points in random directions (every octant), some of them
-/// starting behind their origin (`t_min < 0`), some invalid (NaN, zero or infinite parts).
-fn random_rays(rng: &mut Rng, lo: Vec3, hi: Vec3, n: usize) -> Vec<Ray> {
-    (0..n)
-        .map(|i| {
-            let o = lo + (hi - lo) * Vec3::new(rng.random(), rng.random(), rng.random());
-            let d = unit_dvec(rng).as_vec3();
-            let len = rng.random_range(0.01f32..2.0) * (hi - lo).length();
-            match i % 41 {
-                0 => Ray::segment(o, d, -0.5, len),
-                1 => Ray::segment(o, Vec3::new(f32::NAN, 0.0, 1.0), 0.0, len),
-                2 => Ray::segment(o, Vec3::ZERO, 0.0, len),
-                3 => Ray::segment(Vec3::new(0.0, f32::INFINITY, 0.0), d, 0.0, len),
-                4 => Ray::segment(o, d, 0.0, f32::INFINITY),
-                5 => Ray::segment(o, d, len, 0.5 * len),
-                _ => Ray::segment(o, d, 0.0, len),
-            }
         })
         .collect()
 }
@@ -197,7 +176,7 @@ fn packets_answer_as_single_rays_on_the_procedural_mesh() {
             "{quality:?}: {h} of {}",
             bounces.len()
         );
-        let random = random_rays(&mut r, lo, hi, 3000);
+        let random = incoherent_segments(&mut r, lo, hi, 3000);
         let [want, _] = check(&valid, &blocks, &random);
         let h = hits(&want);
         assert!(h > 100 && h < 2900, "{quality:?}: {h} of 3000");
@@ -220,7 +199,7 @@ fn packets_answer_as_single_rays_on_a_random_soup() {
     let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
     let blocks = owned.triangle_blocks(&tris);
     let valid = owned.as_bvh8().validated(tris.len()).unwrap();
-    let random = random_rays(&mut r, Vec3::splat(-10.0), Vec3::splat(10.0), 4000);
+    let random = incoherent_segments(&mut r, Vec3::splat(-10.0), Vec3::splat(10.0), 4000);
     let [want, _] = check(&valid, &blocks, &random);
     let h = hits(&want);
     assert!(h > 100 && h < 3900, "{h} of 4000");
@@ -329,7 +308,7 @@ fn a_tie_met_in_another_order_is_answered_as_the_single_ray_walk_answers_it() {
 #[test]
 fn an_empty_tree_misses_every_ray() {
     let valid = Bvh8::new(&[], &[]).validated(0).unwrap();
-    let rays = random_rays(&mut rng(3), Vec3::splat(-1.0), Vec3::splat(1.0), 19);
+    let rays = incoherent_segments(&mut rng(3), Vec3::splat(-1.0), Vec3::splat(1.0), 19);
     let [want, fast] = check(&valid, &[], &rays);
     assert_eq!(hits(&want) + hits(&fast), 0);
 }
@@ -340,7 +319,7 @@ fn four_wide_trees_answer_ray_by_ray() {
     let owned = whitted::bvh::build_bvh4(&tris, &[], BuildQuality::Medium);
     let blocks = owned.triangle_blocks(&tris);
     let valid = owned.as_bvh4().validated(tris.len()).unwrap();
-    let rays = random_rays(
+    let rays = incoherent_segments(
         &mut rng(12),
         Vec3::new(0.0, 0.0, -3.0),
         Vec3::new(12.0, 12.0, 3.0),

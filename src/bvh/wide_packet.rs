@@ -87,6 +87,30 @@ impl<const N: usize> WidePacketStack<N> {
     }
 }
 
+impl<const N: usize> WidePacketStack<N> {
+    /// Sets up ray `r` of a packet (`r & 7`) for the packet walks, if they take it: a valid
+    /// ray (`WatertightRay::valid` is `Ray::is_valid`, made by the set-up the watertight test
+    /// needs anyway) whose segment the 8-lane box test takes. Returns whether they do.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[inline(always)]
+    pub(super) fn take<const W: usize>(&mut self, test: Test, r: usize, ray: &Ray) -> bool {
+        let r = r & (PACKET - 1);
+        let valid = match test {
+            Test::Watertight => {
+                let pre = WatertightRay::setup(ray);
+                self.pre[r] = pre;
+                pre.valid
+            }
+            Test::Fast => ray.is_valid(),
+        };
+        if valid && SlabRay8::<W>::takes(ray) {
+            self.rays[r] = PacketRay::new::<W>(ray);
+            return true;
+        }
+        false
+    }
+}
+
 impl<const N: usize> Default for WidePacketStack<N> {
     /// [`WidePacketStack::new`].
     fn default() -> Self {
@@ -271,18 +295,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
             for (r, (ray, o)) in chunk.iter().zip(answers.iter_mut()).enumerate() {
                 *o = false;
                 let r = r & (PACKET - 1);
-                // Valid (`WatertightRay::valid` is `Ray::is_valid`, made by the set-up the
-                // watertight test needs anyway), and a segment the 8-lane box test takes.
-                let valid = match test {
-                    Test::Watertight => {
-                        let pre = WatertightRay::setup(ray);
-                        scratch.pre[r] = pre;
-                        pre.valid
-                    }
-                    Test::Fast => ray.is_valid(),
-                };
-                if valid && SlabRay8::<W>::takes(ray) {
-                    scratch.rays[r] = PacketRay::new::<W>(ray);
+                if scratch.take::<W>(test, r, ray) {
                     pending |= 1 << r;
                     continue;
                 }

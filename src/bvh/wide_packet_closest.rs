@@ -18,11 +18,9 @@ use super::wide_packet::transpose8;
 use super::wide_packet::{or_record, Test, WidePacketStack, PACKET};
 use super::wide_traverse::wide_stack_size;
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-use super::wide_traverse::{slot_index, PacketRay, SlabRay8, WideBvh};
+use super::wide_traverse::{slot_index, WideBvh};
 use super::wide_validate::ValidWideBvh;
 use crate::geometry::Deferred;
-#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-use crate::WatertightRay;
 use crate::{Hit, Ray, Triangle4};
 
 /// A pending child of a closest-hit packet walk: the child (as a node's `child` and `count`
@@ -303,27 +301,16 @@ impl<const W: usize> ValidWideBvh<'_, W> {
             let mut live = 0u32;
             for (r, (ray, o)) in chunk.iter().zip(answers.iter_mut()).enumerate() {
                 let r = r & (PACKET - 1);
-                let c = &mut scratch.closest;
-                // Out of the walk until it joins: no pop keeps it.
-                c.t_far[r] = f32::NEG_INFINITY;
-                // Valid (`WatertightRay::valid` is `Ray::is_valid`, made by the set-up the
-                // watertight test needs anyway), and a segment the 8-lane box test takes.
-                let valid = match test {
-                    Test::Watertight => {
-                        let pre = WatertightRay::setup(ray);
-                        scratch.pre[r] = pre;
-                        pre.valid
-                    }
-                    Test::Fast => ray.is_valid(),
-                };
-                if valid && SlabRay8::<W>::takes(ray) {
-                    let packet = PacketRay::new::<W>(ray);
+                if scratch.take::<W>(test, r, ray) {
+                    let c = &mut scratch.closest;
                     (c.best[r], c.tie[r]) = (None, false);
-                    (c.t_max[r], c.t_far[r], c.cut[r]) = (ray.t_max, packet.t_far, ray.t_max);
-                    scratch.rays[r] = packet;
+                    let t_far = far_bound(ray.t_max);
+                    (c.t_max[r], c.t_far[r], c.cut[r]) = (ray.t_max, t_far, ray.t_max);
                     live |= 1 << r;
                     continue;
                 }
+                // Out of the walk: no pop keeps it.
+                scratch.closest.t_far[r] = f32::NEG_INFINITY;
                 *o = or_record(
                     self.closest_alone(test, scratch, ray, blocks),
                     None,

@@ -784,3 +784,26 @@ impl SelfHits {
         100.0 * self.spurious as f64 / self.rays.max(1) as f64
     }
 }
+
+/// Incoherent segments for the packet queries' tests (`tests/packets.rs`,
+/// `tests/packets_closest.rs`): from random points of the box `lo..hi` in random directions
+/// (every octant), some of them starting behind their origin (`t_min < 0`), some invalid
+/// (NaN, zero or infinite parts, an empty segment).
+pub fn incoherent_segments(rng: &mut Rng, lo: Vec3, hi: Vec3, n: usize) -> Vec<Ray> {
+    (0..n)
+        .map(|i| {
+            let o = lo + (hi - lo) * Vec3::new(rng.random(), rng.random(), rng.random());
+            let d = unit_dvec(rng).as_vec3();
+            let len = rng.random_range(0.01f32..2.0) * (hi - lo).length();
+            match i % 41 {
+                0 => Ray::segment(o, d, -0.5, len),
+                1 => Ray::segment(o, Vec3::new(f32::NAN, 0.0, 1.0), 0.0, len),
+                2 => Ray::segment(o, Vec3::ZERO, 0.0, len),
+                3 => Ray::segment(Vec3::new(0.0, f32::INFINITY, 0.0), d, 0.0, len),
+                4 => Ray::segment(o, d, 0.0, f32::INFINITY),
+                5 => Ray::segment(o, d, len, 0.5 * len),
+                _ => Ray::segment(o, d, 0.0, len),
+            }
+        })
+        .collect()
+}
