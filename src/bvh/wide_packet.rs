@@ -210,33 +210,15 @@ impl<const W: usize> ValidWideBvh<'_, W> {
         out: &mut [bool],
     ) -> Result<(), BvhError> {
         const { assert!(N >= wide_stack_size(W)) };
-        // An empty tree (an empty scene) has no root for the packet walk to read: the
-        // single-ray loop answers it (every answer `false`). The walk's 8×8 matrix of rays by
-        // children takes 8-wide nodes only.
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        if W == 8 && !self.bvh.nodes.is_empty() {
-            if let Some(avx) = Avx::detect() {
-                // SAFETY: `detect` found AVX2; the tree is validated and `N` large enough.
-                return unsafe { self.packets_avx::<N>(avx, test, scratch, rays, blocks, out) };
-            }
+        if let Some(avx) = packet_isa::<W>(self.bvh.nodes.len()) {
+            // SAFETY: `packet_isa` found AVX2 and a non-empty 8-wide tree; the tree is
+            // validated and `N` large enough.
+            return unsafe { self.packets_avx::<N>(avx, test, scratch, rays, blocks, out) };
         }
-        self.single_rays(test, scratch, rays, blocks, out)
-    }
-
-    /// The packet queries ray by ray: the single-ray query of each.
-    fn single_rays<const N: usize>(
-        &self,
-        test: Test,
-        scratch: &mut WidePacketStack<N>,
-        rays: &[Ray],
-        blocks: &[Triangle4],
-        out: &mut [bool],
-    ) -> Result<(), BvhError> {
-        let mut status = Ok(());
-        for (ray, o) in rays.iter().zip(out) {
-            *o = or_record(self.single(test, scratch, ray, blocks), false, &mut status);
-        }
-        status
+        ray_by_ray(rays, out, false, |ray| {
+            self.single(test, scratch, ray, blocks)
+        })
     }
 
     /// One ray's single-ray query: [`ValidWideBvh::occluded_triangles_with`] or
@@ -441,6 +423,36 @@ impl<const W: usize> ValidWideBvh<'_, W> {
             (child, count, mask) = (p.child, p.count, p.t_entry.to_bits());
         }
     }
+}
+
+/// The instruction set of the packet walks, if they can take a validated tree of width `W`
+/// with `nodes` nodes: AVX2 (detected at run time, once), 8 wide (the walks' 8×8 matrix of
+/// rays by children) and not empty (an empty tree, an empty scene, has no root for a walk to
+/// read: the single-ray query answers it).
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[inline(always)]
+pub(super) fn packet_isa<const W: usize>(nodes: usize) -> Option<Avx> {
+    if W == 8 && nodes > 0 {
+        Avx::detect()
+    } else {
+        None
+    }
+}
+
+/// `out[i] = single(&rays[i])` for every ray (pairs as `zip` does), `none` for a ray whose
+/// query fails; the first error, after answering every ray: the packet queries ray by ray.
+#[inline(always)]
+pub(super) fn ray_by_ray<T: Copy>(
+    rays: &[Ray],
+    out: &mut [T],
+    none: T,
+    mut single: impl FnMut(&Ray) -> Result<T, BvhError>,
+) -> Result<(), BvhError> {
+    let mut status = Ok(());
+    for (ray, o) in rays.iter().zip(out) {
+        *o = or_record(single(ray), none, &mut status);
+    }
+    status
 }
 
 /// `answer`'s value, or `none` with its error kept in `status` unless `status` already holds

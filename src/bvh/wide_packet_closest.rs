@@ -14,8 +14,8 @@ use super::traverse::far_bound;
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::wide_node::{EMPTY_CHILD, EMPTY_SLOT};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-use super::wide_packet::transpose8;
-use super::wide_packet::{or_record, Test, WidePacketStack, PACKET};
+use super::wide_packet::{or_record, packet_isa, transpose8};
+use super::wide_packet::{ray_by_ray, Test, WidePacketStack, PACKET};
 use super::wide_traverse::wide_stack_size;
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::wide_traverse::{slot_index, WideBvh};
@@ -191,24 +191,14 @@ impl<const W: usize> ValidWideBvh<'_, W> {
     ) -> Result<(), BvhError> {
         const { assert!(N >= wide_stack_size(W)) };
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        if W == 8 && !self.bvh.nodes.is_empty() {
-            if let Some(avx) = Avx::detect() {
-                // SAFETY: `detect` found AVX2; the tree is validated, not empty, 8 wide, and
-                // `N` large enough.
-                return unsafe {
-                    self.closest_packets_avx::<N>(avx, test, scratch, rays, blocks, out)
-                };
-            }
+        if let Some(avx) = packet_isa::<W>(self.bvh.nodes.len()) {
+            // SAFETY: `packet_isa` found AVX2 and a non-empty 8-wide tree; the tree is
+            // validated and `N` large enough.
+            return unsafe { self.closest_packets_avx::<N>(avx, test, scratch, rays, blocks, out) };
         }
-        let mut status = Ok(());
-        for (ray, o) in rays.iter().zip(out) {
-            *o = or_record(
-                self.closest_single(test, scratch, ray, blocks),
-                None,
-                &mut status,
-            );
-        }
-        status
+        ray_by_ray(rays, out, None, |ray| {
+            self.closest_single(test, scratch, ray, blocks)
+        })
     }
 
     /// One ray's single-ray query: [`ValidWideBvh::closest_triangle_with`] or
