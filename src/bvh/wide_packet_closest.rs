@@ -111,9 +111,13 @@ impl<const W: usize> ValidWideBvh<'_, W> {
     /// the packet (by the least entry distance among the rays that hit them), which is not
     /// each ray's own order, so the packet walk also notes any other primitive at exactly the
     /// nearest `t`: where two primitives tie, the single-ray walk keeps the one it meets
-    /// first, so such a ray is answered by the single-ray query itself. It pays where
-    /// consecutive rays visit common nodes: primary rays, and diffuse bounces from
-    /// neighbouring pixels, which start close together (`docs/performance.md`, phase 20).
+    /// first, so such a ray is answered by the single-ray query itself.
+    ///
+    /// It pays where consecutive rays visit common nodes and the packet's order suits each:
+    /// primary rays (1.13–1.24× the single-ray query on the bench's meshes), diffuse bounces
+    /// that start close together and mostly miss (the bunny's: 1.21×). It loses where they
+    /// part soon to hit different surfaces, each finding its hit later than in its own order
+    /// (the kitchen's diffuse bounces: 0.90×): `docs/performance.md`, phase 20.
     ///
     /// Packets need AVX2 (detected at run time, once) and an 8-wide tree; rays whose
     /// segment starts before the origin (`t_min < 0`), invalid rays, other CPUs and other
