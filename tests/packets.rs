@@ -8,7 +8,7 @@
 
 mod common;
 
-#[allow(dead_code)] // procedural_mesh is used
+#[allow(dead_code)] // procedural_mesh and bounds are used
 #[path = "../examples/common/mesh.rs"]
 mod mesh;
 
@@ -19,12 +19,12 @@ use whitted::bvh::{
 };
 use whitted::{Ray, Triangle4, Vec3};
 
-/// The procedural ~100k-triangle mesh without its zero-area triangles.
-fn procedural_mesh() -> Vec<[Vec3; 3]> {
-    mesh::procedural_mesh()
-        .iter()
-        .map(|t| [t.a, t.b, t.c])
-        .collect()
+/// The procedural ~100k-triangle mesh without its zero-area triangles, as vertex triples,
+/// and its bounds (`mesh::bounds`).
+fn procedural_mesh() -> (Vec<[Vec3; 3]>, (Vec3, Vec3)) {
+    let mesh = mesh::procedural_mesh();
+    let tris = mesh.iter().map(|t| [t.a, t.b, t.c]).collect();
+    (tris, mesh::bounds(&mesh))
 }
 
 /// `n` random triangles of size up to 1 in the cube `[-extent, extent]³`.
@@ -92,16 +92,10 @@ fn check(valid: &ValidBvh8<'_>, blocks: &[Triangle4], rays: &[Ray]) -> [usize; 2
 
 #[test]
 fn packets_answer_as_single_rays_on_the_procedural_mesh() {
-    let tris = procedural_mesh();
+    let (tris, (lo, hi)) = procedural_mesh();
     let owned = build_bvh8(&tris, &[], BuildQuality::Medium);
     let blocks = owned.triangle_blocks(&tris);
     let valid = owned.as_bvh8().validated(tris.len()).unwrap();
-    let (lo, hi) = tris
-        .iter()
-        .flatten()
-        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
     let light = Vec3::new(0.3 * lo.x + 0.7 * hi.x, hi.y + 2.0, 0.6 * lo.z + 0.4 * hi.z);
     let shadow = shadow_rays(lo, hi, 0.5 * (lo.y + hi.y), light, 60);
     let [a, b] = check(&valid, &blocks, &shadow);

@@ -11,7 +11,7 @@
 
 mod common;
 
-#[allow(dead_code)] // procedural_mesh is used
+#[allow(dead_code)] // procedural_mesh and bounds are used
 #[path = "../examples/common/mesh.rs"]
 mod mesh;
 
@@ -26,21 +26,12 @@ use whitted::{Hit, Ray, Triangle4, Vec3};
 
 type Nearest = Option<(u32, Hit)>;
 
-/// The procedural ~100k-triangle mesh without its zero-area triangles.
-fn procedural_mesh() -> Vec<[Vec3; 3]> {
-    mesh::procedural_mesh()
-        .iter()
-        .map(|t| [t.a, t.b, t.c])
-        .collect()
-}
-
-/// The bounds of `tris`.
-fn bounds(tris: &[[Vec3; 3]]) -> (Vec3, Vec3) {
-    tris.iter()
-        .flatten()
-        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        })
+/// The procedural ~100k-triangle mesh without its zero-area triangles, as vertex triples,
+/// and its bounds (`mesh::bounds`).
+fn procedural_mesh() -> (Vec<[Vec3; 3]>, (Vec3, Vec3)) {
+    let mesh = mesh::procedural_mesh();
+    let tris = mesh.iter().map(|t| [t.a, t.b, t.c]).collect();
+    (tris, mesh::bounds(&mesh))
 }
 
 /// Primary rays: an `n` x `n` pixel grid, row by row, from an eye above and in front of the
@@ -156,8 +147,7 @@ fn hits(answers: &[Nearest]) -> usize {
 
 #[test]
 fn packets_answer_as_single_rays_on_the_procedural_mesh() {
-    let tris = procedural_mesh();
-    let (lo, hi) = bounds(&tris);
+    let (tris, (lo, hi)) = procedural_mesh();
     let mut r = rng(0x7c1a);
     for quality in [BuildQuality::Medium, BuildQuality::Spatial] {
         let owned = build_bvh8(&tris, &[], quality);
