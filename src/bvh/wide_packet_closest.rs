@@ -296,9 +296,10 @@ impl<const W: usize> ValidWideBvh<'_, W> {
             for (r, (ray, o)) in chunk.iter().zip(answers.iter_mut()).enumerate() {
                 let r = r & (PACKET - 1);
                 if scratch.take::<W>(test, r, ray) {
+                    // `far_bound(ray.t_max)`, which the set-up made.
+                    let t_far = scratch.rays[r].t_far;
                     let c = &mut scratch.closest;
                     (c.best[r], c.tie[r]) = (None, false);
-                    let t_far = far_bound(ray.t_max);
                     (c.t_max[r], c.t_far[r], c.cut[r]) = (ray.t_max, t_far, ray.t_max);
                     live |= 1 << r;
                     continue;
@@ -382,9 +383,9 @@ impl<const W: usize> ValidWideBvh<'_, W> {
 
     /// One packet's walk: the rays `live` (bits of `chunk`, set up in `scratch`) through the
     /// tree, with the watertight test or, if `FAST`, Möller–Trumbore (one function each, so
-    /// that each inlines its block test). A node is visited with the rays whose own walk would visit it: those whose box
-    /// test at the parent hit it and whose segment (shrunk by their hits since) still reaches
-    /// the nearest entry among them. Each ray runs its own box test there (with its octant's
+    /// that each inlines its block test). A node is visited with the rays whose own walk
+    /// would visit it: those whose box test at the parent hit it and whose segment (shrunk by
+    /// their hits since) still reaches the nearest entry among them. Each ray runs its own box test there (with its octant's
     /// planes and its segment); the 8×8 bit matrix of rays by children is transposed into
     /// each child's rays. The walk descends into the child nearest to any of its rays and
     /// pushes the others farthest deepest. A leaf tests each of its rays' triangles with the
