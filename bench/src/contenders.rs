@@ -110,6 +110,10 @@ impl<const W: usize> WhittedWide<'_, W> {
             } else {
                 self.bvh.closest_triangle_with(&mut stack, ray, self.blocks)
             };
+            // The whole answer, as Embree's library writes its whole hit: with only the id
+            // and `t` read, the compiler dropped the rest of the hit's finishing (its point
+            // and unit normal), 4-5 % of the time (docs/performance.md, phase 21).
+            let hit = core::hint::black_box(hit);
             *o = match hit {
                 Ok(Some((prim, h))) => Nearest { prim, t: h.t },
                 _ => Nearest::MISS,
@@ -197,6 +201,8 @@ impl Contender for Whitted<'_> {
                 let t = self.tris.get(id as usize)?;
                 ray_triangle_pre(&pre, r, t.a, t.b, t.c)
             });
+            // The whole answer (see `WhittedWide::closest_loop`).
+            let hit = core::hint::black_box(hit);
             *o = match hit {
                 Ok(Some((prim, h))) => Nearest { prim, t: h.t },
                 _ => Nearest::MISS,
