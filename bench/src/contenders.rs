@@ -26,8 +26,7 @@ impl Nearest {
 /// One traversal: nearest hits for a batch of rays, and occlusion for a batch of segments.
 pub trait Contender: Sync {
     /// The JSON name (`whitted`, `obvhs-bvh2`, `obvhs-cwbvh`, `embree3`, and the variants
-    /// `whitted-mt`, `whitted-1ray`, `whitted-mt-1ray`, `whitted-packets`,
-    /// `whitted-mt-packets`, `whitted-spatial`, `whitted-bvh4`, `whitted-bvh2`,
+    /// `whitted-mt`, `whitted-1ray`, `whitted-mt-1ray`, `whitted-spatial`, `whitted-bvh4`, `whitted-bvh2`,
     /// `embree3-robust`, `embree3-high`, `embree3-packet8`).
     fn name(&self) -> &'static str;
     /// `out[i]` = nearest hit of `rays[i]` on `(t_min, t_max)`. `coherent` says the batch is
@@ -43,20 +42,18 @@ pub trait Contender: Sync {
 /// whitted's `W`-wide BVH (`Bvh8`: contender `whitted`, the kernel's fast path; `Bvh4`:
 /// `whitted-bvh4`, the trace's wide path), converted once from obvhs's `Bvh2` and validated
 /// once (the queries of a [`ValidWideBvh`] skip the per-node checks), with its
-/// triangles in `Triangle4` blocks, four watertight tests at a time (`closest_triangle`,
-/// `occluded_triangles`), or four Möller–Trumbore tests when `fast` (`whitted-mt`, 8-wide:
-/// `closest_triangle_fast_with`, `occluded_triangles_fast_with`).
+/// triangles in `Triangle4` blocks, four watertight tests at a time, or four Möller–Trumbore
+/// tests when `fast` (`whitted-mt`), 8-wide in packets of up to eight consecutive rays
+/// (`closest_triangles_packets`, `occluded_triangles_packets`), ray by ray otherwise
+/// (`closest_triangle_with`, `occluded_triangles_with`).
 pub struct WhittedWide<'a, const W: usize> {
     pub bvh: ValidWideBvh<'a, W>,
     pub blocks: &'a [Triangle4],
     pub fast: bool,
-    /// Occlusion in packets of up to eight consecutive rays (`occluded_triangles_packets`,
-    /// `occluded_triangles_fast_packets`); `false`: ray by ray (`whitted-1ray`,
-    /// `whitted-mt-1ray`).
+    /// Closest hits and occlusion in packets of up to eight consecutive rays
+    /// (`closest_triangles_packets`, `occluded_triangles_packets` and their Möller–Trumbore
+    /// twins); `false`: ray by ray (`whitted-1ray`, `whitted-mt-1ray`).
     pub packets: bool,
-    /// Closest hits in packets too (`closest_triangles_packets`,
-    /// `closest_triangles_fast_packets`: `whitted-packets`, `whitted-mt-packets`).
-    pub closest_packets: bool,
     /// The tree is the `--with-spatial` one (`whitted-spatial`: `BuildQuality::Spatial`).
     pub spatial: bool,
 }
@@ -65,8 +62,6 @@ impl<const W: usize> Contender for WhittedWide<'_, W> {
     fn name(&self) -> &'static str {
         match (W, self.fast, self.packets) {
             _ if self.spatial => "whitted-spatial",
-            (8, false, _) if self.closest_packets => "whitted-packets",
-            (8, true, _) if self.closest_packets => "whitted-mt-packets",
             (8, false, true) => "whitted",
             (8, true, true) => "whitted-mt",
             (8, false, false) => "whitted-1ray",
@@ -77,7 +72,7 @@ impl<const W: usize> Contender for WhittedWide<'_, W> {
     }
 
     fn closest(&self, rays: &[Ray], out: &mut [Nearest], _coherent: bool) {
-        match (self.fast, self.closest_packets) {
+        match (self.fast, self.packets) {
             (false, true) => self.closest_packets::<false>(rays, out),
             (true, true) => self.closest_packets::<true>(rays, out),
             (false, false) => self.closest_loop::<false>(rays, out),

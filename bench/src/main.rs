@@ -57,18 +57,14 @@ struct Args {
     /// also time whitted's binary traversal over obvhs's Bvh2 (contender `whitted-bvh2`)
     #[argh(switch)]
     with_bvh2: bool,
-    /// also time whitted's 8-wide contenders with occlusion ray by ray instead of in packets
-    /// (`whitted-1ray`, `whitted-mt-1ray`)
+    /// also time whitted's 8-wide contenders with closest hits and occlusion ray by ray
+    /// instead of in packets (`whitted-1ray`, `whitted-mt-1ray`)
     #[argh(switch)]
     with_1ray: bool,
     /// also time whitted's 8-wide walk over a spatial-split build (`BuildQuality::Spatial`,
     /// contender `whitted-spatial`, shadow rays in packets)
     #[argh(switch)]
     with_spatial: bool,
-    /// also time whitted's 8-wide contenders with closest hits in packets as well
-    /// (`whitted-packets`, `whitted-mt-packets`)
-    #[argh(switch)]
-    with_packets: bool,
     /// time only these contenders (repeatable; default: all); whitted always runs first, as
     /// the reference of the mismatch counts
     #[argh(option)]
@@ -352,7 +348,6 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         blocks: &blocks,
         fast: false,
         packets: false,
-        closest_packets: false,
         spatial: false,
     };
     let bvh4_bytes = owned4.memory_bytes();
@@ -365,7 +360,6 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         blocks: &blocks8,
         fast: false,
         packets: true,
-        closest_packets: false,
         spatial: false,
     };
     // The same walk over a spatial-split build, if asked for.
@@ -386,16 +380,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         fast: true,
         ..whitted8
     };
-    // Both again with closest hits in packets, and with occlusion ray by ray: what packets
-    // gain.
-    let whitted8_packets = WhittedWide {
-        closest_packets: true,
-        ..whitted8
-    };
-    let whitted8_mt_packets = WhittedWide {
-        closest_packets: true,
-        ..whitted8_mt
-    };
+    // Both again ray by ray: what packets gain.
     let whitted8_1ray = WhittedWide {
         packets: false,
         ..whitted8
@@ -499,9 +484,6 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     let mut contenders: Vec<&dyn Contender> = vec![&whitted8, &whitted8_mt, &whitted4];
     if let Some(c) = &whitted8_spatial {
         contenders.push(c);
-    }
-    if args.with_packets {
-        contenders.extend([&whitted8_packets as &dyn Contender, &whitted8_mt_packets]);
     }
     if args.with_1ray {
         contenders.extend([&whitted8_1ray as &dyn Contender, &whitted8_mt_1ray]);
