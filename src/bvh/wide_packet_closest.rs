@@ -113,11 +113,11 @@ impl<const W: usize> ValidWideBvh<'_, W> {
     /// nearest `t`: where two primitives tie, the single-ray walk keeps the one it meets
     /// first, so such a ray is answered by the single-ray query itself.
     ///
-    /// It pays where consecutive rays visit common nodes and the packet's order suits each:
-    /// primary rays (1.13–1.24× the single-ray query on the bench's meshes), diffuse bounces
-    /// that start close together and mostly miss (the bunny's: 1.21×). It loses where they
-    /// part soon to hit different surfaces, each finding its hit later than in its own order
-    /// (the kitchen's diffuse bounces: 0.90×): `docs/performance.md`, phase 20.
+    /// It pays where consecutive rays visit common nodes: primary rays (1.18–1.26× the
+    /// single-ray query on the bench's meshes), diffuse bounces that start close together
+    /// (the bunny's 1.17×, sponza's 1.06×). Where the rays part at once, a node visit
+    /// carries few rays and costs more than a single-ray one (the kitchen's diffuse bounces,
+    /// 2.45 rays a visit: 0.97×): `docs/performance.md`, phases 20 and 21.
     ///
     /// Packets need AVX2 (detected at run time, once) and an 8-wide tree; rays whose
     /// segment starts before the origin (`t_min < 0`), invalid rays, other CPUs and other
