@@ -480,6 +480,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                     // of `near`: the least entry distance among the rays that hit child c.
                     let mut hits = 0u64;
                     let mut any = 0u32;
+                    let mut hit_rays = 0u32;
                     let mut near = F8::splat(avx, f32::INFINITY);
                     let mut m = mask;
                     while m != 0 {
@@ -488,12 +489,26 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                         let (t0, t1) = rays[r].test_lanes::<W>(avx, node, &rows[r], c.t_far[r]);
                         let h = t0.le_mask(t1);
                         hits |= u64::from(h) << (8 * r);
+                        hit_rays |= u32::from(h != 0) << r;
                         any |= h;
                         near = near.min_where_le(t0, t1);
                     }
                     if any != 0 {
+                        if any & (any - 1) == 0 {
+                            // One child hit: every ray that hit one hit it; nothing to push.
+                            let k = slot_index::<W>(any.trailing_zeros());
+                            child = node.child.get(k).copied().unwrap_or(EMPTY_CHILD);
+                            count = node.count.get(k).copied().unwrap_or(0);
+                            mask = hit_rays;
+                            continue;
+                        }
                         let near = near.to_array();
-                        let by_child = transpose8(hits);
+                        // One ray: it is every hit child's (no transpose).
+                        let by_child = if mask & (mask - 1) == 0 {
+                            u64::from(mask) * 0x0101_0101_0101_0101
+                        } else {
+                            transpose8(hits)
+                        };
                         let rays_of = |c: usize| (by_child >> (8 * (c & 7))) as u32 & 0xff;
                         let at = |c: usize| PacketPending {
                             child: node.child.get(c).copied().unwrap_or(EMPTY_CHILD),
