@@ -483,9 +483,39 @@ pub(super) fn transpose8(mut x: u64) -> u64 {
     x ^ t ^ (t << 28)
 }
 
+/// The rows of the 8×8 bit matrix `x` (row `r` is byte `r`) that are not empty: bit `r` of the
+/// result is set if byte `r` of `x` is not zero (each byte's high bit set by a carry-free add,
+/// then the eight high bits gathered into one byte by a multiplication).
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[inline(always)]
+pub(super) fn nonzero_rows(x: u64) -> u32 {
+    const LOW7: u64 = 0x7F7F_7F7F_7F7F_7F7F;
+    let high = ((x & LOW7) + LOW7) | x;
+    let lsb = (high >> 7) & 0x0101_0101_0101_0101;
+    (lsb.wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32
+}
+
 #[cfg(all(test, any(target_arch = "x86", target_arch = "x86_64")))]
 mod tests {
-    use super::transpose8;
+    use super::{nonzero_rows, transpose8};
+
+    /// Bit `r` is set exactly when byte `r` is not zero, for every single bit, every byte
+    /// value in every row, and mixed matrices.
+    #[test]
+    fn nonzero_rows_marks_the_rows_with_a_bit() {
+        assert_eq!(nonzero_rows(0), 0);
+        assert_eq!(nonzero_rows(u64::MAX), 0xff);
+        for k in 0..64 {
+            assert_eq!(nonzero_rows(1 << k), 1 << (k / 8), "bit {k}");
+        }
+        for r in 0..8 {
+            for b in 1..=255u64 {
+                assert_eq!(nonzero_rows(b << (8 * r)), 1 << r, "row {r} byte {b}");
+            }
+        }
+        assert_eq!(nonzero_rows(0x8000_0100_00ff_0001), 0b1010_0101);
+        assert_eq!(nonzero_rows(0x0080_0000_7f00_0000), 0b0100_1000);
+    }
 
     /// Bit `8r + c` moves to `8c + r`, for every single bit and for a mixed matrix.
     #[test]

@@ -14,7 +14,7 @@ use super::traverse::far_bound;
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use super::wide_node::{EMPTY_CHILD, EMPTY_SLOT};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-use super::wide_packet::{or_record, packet_isa, transpose8};
+use super::wide_packet::{nonzero_rows, or_record, packet_isa, transpose8};
 use super::wide_packet::{ray_by_ray, Test, WidePacketStack, PACKET};
 use super::wide_traverse::wide_stack_size;
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
@@ -480,7 +480,6 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                     // of `near`: the least entry distance among the rays that hit child c.
                     let mut hits = 0u64;
                     let mut any = 0u32;
-                    let mut hit_rays = 0u32;
                     let mut near = F8::splat(avx, f32::INFINITY);
                     let mut m = mask;
                     while m != 0 {
@@ -489,7 +488,6 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                         let (t0, t1) = rays[r].test_lanes::<W>(avx, node, &rows[r], c.t_far[r]);
                         let h = t0.le_mask(t1);
                         hits |= u64::from(h) << (8 * r);
-                        hit_rays |= u32::from(h != 0) << r;
                         any |= h;
                         near = near.min_where_le(t0, t1);
                     }
@@ -499,7 +497,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                             let k = slot_index::<W>(any.trailing_zeros());
                             child = node.child.get(k).copied().unwrap_or(EMPTY_CHILD);
                             count = node.count.get(k).copied().unwrap_or(0);
-                            mask = hit_rays;
+                            mask = nonzero_rows(hits);
                             continue;
                         }
                         let near = near.to_array();
