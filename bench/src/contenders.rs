@@ -26,8 +26,8 @@ impl Nearest {
 /// One traversal: nearest hits for a batch of rays, and occlusion for a batch of segments.
 pub trait Contender: Sync {
     /// The JSON name (`whitted`, `obvhs-bvh2`, `obvhs-cwbvh`, `embree3`, and the variants
-    /// `whitted-mt`, `whitted-1ray`, `whitted-mt-1ray`, `whitted-spatial`, `whitted-bvh4`, `whitted-bvh2`,
-    /// `embree3-robust`, `embree3-high`, `embree3-packet8`).
+    /// `whitted-mt`, `whitted-1ray`, `whitted-mt-1ray`, `whitted-spatial`, `whitted-bvh4`,
+    /// `whitted-bvh2`, `embree3-robust`, `embree3-high`, `embree3-packet8`).
     fn name(&self) -> &'static str;
     /// `out[i]` = nearest hit of `rays[i]` on `(t_min, t_max)`. `coherent` says the batch is
     /// camera rays (Embree takes it as a hint).

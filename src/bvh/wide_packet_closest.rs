@@ -385,14 +385,15 @@ impl<const W: usize> ValidWideBvh<'_, W> {
     /// tree, with the watertight test or, if `FAST`, Möller–Trumbore (one function each, so
     /// that each inlines its block test). A node is visited with the rays whose own walk
     /// would visit it: those whose box test at the parent hit it and whose segment (shrunk by
-    /// their hits since) still reaches the nearest entry among them. Each ray runs its own box test there (with its octant's
-    /// planes and its segment); the 8×8 bit matrix of rays by children is transposed into
-    /// each child's rays. The walk descends into the child nearest to any of its rays and
-    /// pushes the others farthest deepest. A leaf tests each of its rays' triangles with the
-    /// single-ray query's block test on the segment up to just above the ray's nearest
-    /// candidate: a nearer candidate replaces it; another primitive at exactly its `t` (or
-    /// the same primitive with other bits, [`Triangle4::same_lane`]) marks a tie. Leaves the
-    /// candidates and their ties in `scratch`.
+    /// their hits since) still reaches the nearest entry among them. Each ray runs its own
+    /// box test there (with its octant's planes and its segment); the 8×8 bit matrix of rays
+    /// by children is transposed into each child's rays (where one child is hit, its rays
+    /// are those with any hit, [`nonzero_rows`]). The walk descends into the child nearest to
+    /// any of its rays and pushes the others farthest deepest. A leaf tests each of its rays'
+    /// triangles with the single-ray query's block test on the segment up to just above the
+    /// ray's nearest candidate: a nearer candidate replaces it; another primitive at exactly
+    /// its `t` (or the same primitive with other bits, [`Triangle4::same_lane`]) marks a tie.
+    /// Leaves the candidates and their ties in `scratch`.
     ///
     /// A visit pushes at most `W - 1` entries, so a validated tree needs at most
     /// [`wide_stack_size`]`(W)`, as the single-ray walk.
