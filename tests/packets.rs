@@ -12,7 +12,7 @@ mod common;
 #[path = "../examples/common/mesh.rs"]
 mod mesh;
 
-use common::cases::{in_cube, incoherent_segments};
+use common::cases::{batch_slices, in_cube, incoherent_segments};
 use common::{rng, Rng};
 use whitted::bvh::{
     build_bvh8, BuildQuality, Bvh8, Bvh8PacketStack, Bvh8Stack, BvhError, ValidBvh8,
@@ -71,9 +71,9 @@ fn check(valid: &ValidBvh8<'_>, blocks: &[Triangle4], rays: &[Ray]) -> [usize; 2
             })
             .collect();
         occluded[k] = want.iter().filter(|&&o| o).count();
-        for (start, len) in [(0, rays.len()), (3, 13), (1, 1), (5, 0), (7, 77)] {
-            let (start, end) = (start.min(rays.len()), (start + len).min(rays.len()));
-            let batch = &rays[start..end];
+        for slice in batch_slices(rays.len()) {
+            let (start, end) = (slice.start, slice.end);
+            let batch = &rays[slice];
             // Stale answers must be overwritten.
             let mut got = vec![true; batch.len()];
             if fast {

@@ -15,7 +15,7 @@ mod common;
 #[path = "../examples/common/mesh.rs"]
 mod mesh;
 
-use common::cases::{in_cube, incoherent_segments, unit_dvec};
+use common::cases::{batch_slices, in_cube, incoherent_segments, unit_dvec};
 use common::{rng, Rng};
 use rand::RngExt;
 use whitted::bvh::{
@@ -105,9 +105,9 @@ fn check(valid: &ValidBvh8<'_>, blocks: &[Triangle4], rays: &[Ray]) -> [Vec<Near
                 .unwrap()
             })
             .collect();
-        for (start, len) in [(0, rays.len()), (3, 13), (1, 1), (5, 0), (7, 77)] {
-            let (start, end) = (start.min(rays.len()), (start + len).min(rays.len()));
-            let batch = &rays[start..end];
+        for slice in batch_slices(rays.len()) {
+            let (start, end) = (slice.start, slice.end);
+            let batch = &rays[slice];
             // Stale answers must be overwritten.
             let stale = Some((
                 7,

@@ -785,6 +785,14 @@ impl SelfHits {
     }
 }
 
+/// The batches the packet queries' tests (`tests/packets.rs`, `tests/packets_closest.rs`) run
+/// on, as ranges of a batch of `n` rays: the whole batch, then a few odd-sized slices of it
+/// (clamped to `n`), so that packets start mid-batch and end short.
+pub fn batch_slices(n: usize) -> [core::ops::Range<usize>; 5] {
+    [(0, n), (3, 13), (1, 1), (5, 0), (7, 77)]
+        .map(|(start, len)| start.min(n)..(start + len).min(n))
+}
+
 /// Incoherent segments for the packet queries' tests (`tests/packets.rs`,
 /// `tests/packets_closest.rs`): from random points of the box `lo..hi` in random directions
 /// (every octant), some of them starting behind their origin (`t_min < 0`), some invalid
