@@ -66,13 +66,31 @@ struct Reference {
     bounds: Aabb,
 }
 
-/// A node to build: its index in `nodes`, its references, its depth, and how many duplicates
-/// its subtree may still make.
+/// A subtree to build: its references, its root's depth, and how many duplicates it may
+/// still make.
 struct Task {
-    node: usize,
     refs: Vec<Reference>,
     depth: usize,
     budget: usize,
+}
+
+/// What a node of the build becomes: a leaf over its references, or an inner node whose two
+/// children are still to build.
+enum Step {
+    Leaf(Aabb, Vec<Reference>),
+    Split {
+        bounds: Aabb,
+        left: Task,
+        right: Task,
+    },
+}
+
+/// A built subtree: its nodes, its root first and each pair of children after its parent,
+/// and the slots its leaves name, in the order the serial build makes them (each left
+/// subtree whole before its right sibling).
+struct Part {
+    nodes: Vec<Bvh2Node>,
+    primitive_indices: Vec<u32>,
 }
 
 /// The binning of references by their centroids on one axis: `BINS` equal bins over the
@@ -283,27 +301,119 @@ fn sweep_bins(
     }
 }
 
-/// The state of one build.
+/// The settings of one build, shared by the threads that build its subtrees.
 struct SpatialBuilder<'a> {
     /// The input's primitives by slot: a triangle's vertices, `None` for a sphere.
-    shapes: &'a dyn Fn(u32) -> Option<[Vec3; 3]>,
+    shapes: &'a (dyn Fn(u32) -> Option<[Vec3; 3]> + Sync),
     max_leaf: usize,
     /// Nodes at depth `d` with `n` references are split at their object median once
     /// `d + ceil(log2(n))` reaches it.
     depth_limit: usize,
     /// Half area of the root box (the reference of [`OVERLAP_THRESHOLD`]).
     root_area: f64,
-    nodes: Vec<Bvh2Node>,
-    primitive_indices: Vec<u32>,
 }
 
-impl SpatialBuilder<'_> {
+impl Part {
+    /// A subtree of one leaf over `refs`, whose boxes' union is `bounds`.
+    fn leaf(bounds: Aabb, refs: &[Reference]) -> Self {
+        let mut part = Self {
+            nodes: vec![Bvh2Node::default()],
+            primitive_indices: Vec::new(),
+        };
+        part.set_leaf(0, bounds, refs);
+        part
+    }
+
     /// Makes `node` a leaf over `refs`, whose boxes' union is `bounds`.
-    fn leaf(&mut self, node: usize, bounds: Aabb, refs: &[Reference]) {
+    fn set_leaf(&mut self, node: usize, bounds: Aabb, refs: &[Reference]) {
         let first = self.primitive_indices.len() as u32;
         self.primitive_indices.extend(refs.iter().map(|r| r.slot));
         if let Some(n) = self.nodes.get_mut(node) {
             *n = Bvh2Node::new(bounds, refs.len() as u32, first);
+        }
+    }
+
+    /// The subtree of an inner node over `bounds` whose children are the subtrees `left`
+    /// and `right`: laid out as the serial build lays it out (the root, the two children's
+    /// roots, then the rest of `left`, then the rest of `right`), so the same nodes to the
+    /// bit.
+    fn joined(bounds: Aabb, left: Part, right: Part) -> Self {
+        let (nl, pl) = (left.nodes.len(), left.primitive_indices.len());
+        let mut nodes = Vec::with_capacity(1 + nl + right.nodes.len());
+        nodes.push(Bvh2Node::new(bounds, 0, 1));
+        // A subtree's node `i` lands at `root` (its root) or `i + shift` (the others); a
+        // leaf's primitives move by `prims`.
+        let moved = |n: &Bvh2Node, shift: usize, prims: usize| {
+            let mut n = *n;
+            n.first_index += if n.prim_count == 0 { shift } else { prims } as u32;
+            n
+        };
+        let (sl, sr) = (2, nl + 1);
+        for (part, shift, prims) in [(&left, sl, 0), (&right, sr, pl)] {
+            nodes.extend(part.nodes.first().map(|n| moved(n, shift, prims)));
+        }
+        for (part, shift, prims) in [(&left, sl, 0), (&right, sr, pl)] {
+            nodes.extend(part.nodes.iter().skip(1).map(|n| moved(n, shift, prims)));
+        }
+        let mut primitive_indices = left.primitive_indices;
+        primitive_indices.extend(right.primitive_indices);
+        Self {
+            nodes,
+            primitive_indices,
+        }
+    }
+}
+
+impl SpatialBuilder<'_> {
+    /// Builds the subtree of `task` on this thread: the nodes depth first, left before right.
+    fn serial(&self, task: Task) -> Part {
+        let mut part = Part {
+            nodes: vec![Bvh2Node::default()],
+            primitive_indices: Vec::new(),
+        };
+        let mut tasks = vec![(0usize, task)];
+        while let Some((node, task)) = tasks.pop() {
+            match self.step(task) {
+                Step::Leaf(bounds, refs) => part.set_leaf(node, bounds, &refs),
+                Step::Split {
+                    bounds,
+                    left,
+                    right,
+                } => {
+                    let child = part.nodes.len();
+                    part.nodes.extend([Bvh2Node::default(); 2]);
+                    if let Some(n) = part.nodes.get_mut(node) {
+                        *n = Bvh2Node::new(bounds, 0, child as u32);
+                    }
+                    tasks.push((child + 1, right));
+                    tasks.push((child, left));
+                }
+            }
+        }
+        part
+    }
+
+    /// Builds the subtree of `task`, the two children of each node of at least `parallel`
+    /// references side by side on rayon's current pool (the global one unless called in
+    /// `ThreadPool::install`), smaller subtrees on one thread ([`SpatialBuilder::serial`]).
+    /// The same nodes to the bit as the serial build, whatever the number of threads.
+    fn parallel(&self, task: Task, parallel: usize) -> Part {
+        if task.refs.len() < parallel {
+            return self.serial(task);
+        }
+        match self.step(task) {
+            Step::Leaf(bounds, refs) => Part::leaf(bounds, &refs),
+            Step::Split {
+                bounds,
+                left,
+                right,
+            } => {
+                let (l, r) = rayon::join(
+                    || self.parallel(left, parallel),
+                    || self.parallel(right, parallel),
+                );
+                Part::joined(bounds, l, r)
+            }
         }
     }
 
@@ -484,10 +594,9 @@ impl SpatialBuilder<'_> {
         (left, right)
     }
 
-    /// Builds one node: a leaf, or two children queued on `tasks`.
-    fn build(&mut self, task: Task, tasks: &mut Vec<Task>) {
+    /// Decides one node: a leaf, or a split into two children still to build.
+    fn step(&self, task: Task) -> Step {
         let Task {
-            node,
             refs,
             depth,
             mut budget,
@@ -496,7 +605,7 @@ impl SpatialBuilder<'_> {
         let bounds = bounds_of(&refs);
         let forced_median = depth + ceil_log2(n) >= self.depth_limit;
         if n <= 1 || (forced_median && n <= self.max_leaf) {
-            return self.leaf(node, bounds, &refs);
+            return Step::Leaf(bounds, refs);
         }
         let mut split = None;
         if !forced_median {
@@ -515,7 +624,7 @@ impl SpatialBuilder<'_> {
                 }
             }
             if n <= self.max_leaf && best.is_none_or(|(_, cost)| n as f64 <= cost) {
-                return self.leaf(node, bounds, &refs);
+                return Step::Leaf(bounds, refs);
             }
             split = best.map(|(s, _)| s);
         }
@@ -532,7 +641,7 @@ impl SpatialBuilder<'_> {
             let mut all = left;
             all.append(&mut right);
             if all.len() <= self.max_leaf {
-                return self.leaf(node, bounds, &all);
+                return Step::Leaf(bounds, all);
             }
             let c = all.iter().fold(Aabb::INVALID, |b, r| {
                 let mut b = b;
@@ -544,38 +653,41 @@ impl SpatialBuilder<'_> {
             right = all.split_off(all.len() / 2);
             left = all;
         }
-        let child = self.nodes.len();
-        self.nodes.extend([Bvh2Node::default(); 2]);
-        if let Some(n) = self.nodes.get_mut(node) {
-            *n = Bvh2Node::new(bounds, 0, child as u32);
-        }
         // What is left of the budget goes to the children in proportion to their references
         // (as Embree shares its extended range), so neither side's splits starve the other's.
         let left_budget =
             (budget as u128 * left.len() as u128 / (left.len() + right.len()) as u128) as usize;
-        tasks.push(Task {
-            node: child + 1,
-            budget: budget - left_budget,
-            refs: right,
-            depth: depth + 1,
-        });
-        tasks.push(Task {
-            node: child,
-            budget: left_budget,
-            refs: left,
-            depth: depth + 1,
-        });
+        Step::Split {
+            bounds,
+            right: Task {
+                budget: budget - left_budget,
+                refs: right,
+                depth: depth + 1,
+            },
+            left: Task {
+                budget: left_budget,
+                refs: left,
+                depth: depth + 1,
+            },
+        }
     }
 }
+
+/// Subtrees of at least this many references build their two children side by side
+/// ([`SpatialBuilder::parallel`]); below it, one thread builds the whole subtree. Large
+/// enough that a join (microseconds) and the copy of a subtree's nodes that it costs are
+/// small against the binning and clipping of the subtree's references.
+const PARALLEL_MIN_REFERENCES: usize = 4096;
 
 /// A spatial-split BVH over `boxes` (leaves name slots `0..boxes.len()`, a slot may appear in
 /// several leaves), refined by obvhs's reinsertion and leaf collapse with `params` (PLOC's
 /// parameters do not apply). `shapes(slot)` gives the vertices of the triangle in a slot,
-/// `None` for any other primitive, which is never split. Deterministic: no threads, stable
-/// orders.
+/// `None` for any other primitive, which is never split. The split build runs on rayon's
+/// current pool; deterministic: the same tree, bit for bit, whatever the number of threads
+/// (stable orders, and each subtree laid out as one thread would lay it out).
 pub(super) fn spatial_split_bvh2(
     boxes: &[Aabb],
-    shapes: &dyn Fn(u32) -> Option<[Vec3; 3]>,
+    shapes: &(dyn Fn(u32) -> Option<[Vec3; 3]> + Sync),
     params: &BvhBuildParams,
 ) -> Bvh2 {
     let max_leaf = params.max_prims_per_leaf.clamp(1, 255);
@@ -586,6 +698,7 @@ pub(super) fn spatial_split_bvh2(
         max_leaf as usize,
         SPLIT_DEPTH_LIMIT,
         duplicates,
+        PARALLEL_MIN_REFERENCES,
     );
     let mut reinsertion = ReinsertionOptimizer::default();
     reinsertion.run(&mut bvh2, params.reinsertion_batch_ratio, None);
@@ -599,41 +712,42 @@ pub(super) fn spatial_split_bvh2(
 }
 
 /// The split build alone: leaves of at most `max_leaf` references, no deeper than
-/// `depth_limit`, at most `duplicates` references more than `boxes`.
+/// `depth_limit`, at most `duplicates` references more than `boxes`; subtrees of at least
+/// `parallel` references split across threads (`usize::MAX`: all on this thread).
 fn split_build(
     boxes: &[Aabb],
-    shapes: &dyn Fn(u32) -> Option<[Vec3; 3]>,
+    shapes: &(dyn Fn(u32) -> Option<[Vec3; 3]> + Sync),
     max_leaf: usize,
     depth_limit: usize,
     duplicates: usize,
+    parallel: usize,
 ) -> Bvh2 {
     let refs: Vec<Reference> = (0u32..)
         .zip(boxes)
         .map(|(slot, &bounds)| Reference { slot, bounds })
         .collect();
-    let mut builder = SpatialBuilder {
+    let builder = SpatialBuilder {
         shapes,
         max_leaf,
         depth_limit,
         root_area: half_area(&bounds_of(&refs)),
-        nodes: Vec::new(),
-        primitive_indices: Vec::new(),
     };
-    if !refs.is_empty() {
-        builder.nodes.push(Bvh2Node::default());
-        let mut tasks = vec![Task {
-            node: 0,
+    let part = if refs.is_empty() {
+        Part {
+            nodes: Vec::new(),
+            primitive_indices: Vec::new(),
+        }
+    } else {
+        let task = Task {
             refs,
             depth: 0,
             budget: duplicates,
-        }];
-        while let Some(task) = tasks.pop() {
-            builder.build(task, &mut tasks);
-        }
-    }
+        };
+        builder.parallel(task, parallel)
+    };
     Bvh2 {
-        nodes: builder.nodes,
-        primitive_indices: builder.primitive_indices,
+        nodes: part.nodes,
+        primitive_indices: part.primitive_indices,
         children_are_ordered_after_parents: true,
         uses_spatial_splits: true,
         ..Bvh2::default()
@@ -728,8 +842,15 @@ mod tests {
             .collect();
         let boxes = boxes_of(&tris);
         let shapes = |slot: u32| tris.get(slot as usize).copied();
-        let free = depth(&split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT, 0));
-        let bvh = split_build(&boxes, &shapes, 4, 13, 0);
+        let free = depth(&split_build(
+            &boxes,
+            &shapes,
+            4,
+            SPLIT_DEPTH_LIMIT,
+            0,
+            usize::MAX,
+        ));
+        let bvh = split_build(&boxes, &shapes, 4, 13, 0, usize::MAX);
         let d = depth(&bvh);
         assert!(
             free > 13 && (12..=13).contains(&d),
@@ -741,11 +862,10 @@ mod tests {
         assert_eq!(ids.len(), tris.len());
     }
 
-    /// 20 walls across a box among 2000 small triangles, where spatial splits pay: the build
-    /// makes duplicates, never more than it is allowed, and none without a budget.
-    #[test]
-    fn duplicates_stay_within_the_budget() {
-        let mut next = uniform(7);
+    /// 20 walls (long triangles) across a 10-unit box among 2000 small triangles: a soup
+    /// that spatial splits cut.
+    fn long_among_small(seed: u64) -> Vec<[Vec3; 3]> {
+        let mut next = uniform(seed);
         let mut tris: Vec<[Vec3; 3]> = (0..20)
             .map(|_| {
                 let a = Vec3::new(next(), next(), next()) * 10.0;
@@ -761,10 +881,44 @@ mod tests {
                 p + Vec3::new(0.0, next(), next()) * 0.3,
             ]
         }));
+        tris
+    }
+
+    /// The split build with subtrees side by side (from 8 references up, so nearly every
+    /// node joins two subtrees built apart) gives the serial build's nodes and slots, bit
+    /// for bit, on pools of one, two and three threads.
+    #[test]
+    fn parallel_split_build_is_the_serial_one() {
+        let tris = long_among_small(11);
+        let boxes = boxes_of(&tris);
+        let shapes = |slot: u32| tris.get(slot as usize).copied();
+        let serial = split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT, 2000, usize::MAX);
+        assert!(
+            serial.primitive_indices.len() > tris.len(),
+            "no spatial split"
+        );
+        for threads in 1..=3 {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let parallel =
+                pool.install(|| split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT, 2000, 8));
+            assert_eq!(parallel.primitive_indices, serial.primitive_indices);
+            let bytes = |b: &Bvh2| bytemuck::cast_slice::<Bvh2Node, u8>(&b.nodes).to_vec();
+            assert_eq!(bytes(&parallel), bytes(&serial), "{threads} threads");
+        }
+    }
+
+    /// 20 walls across a box among 2000 small triangles, where spatial splits pay: the build
+    /// makes duplicates, never more than it is allowed, and none without a budget.
+    #[test]
+    fn duplicates_stay_within_the_budget() {
+        let tris = long_among_small(7);
         let boxes = boxes_of(&tris);
         let shapes = |slot: u32| tris.get(slot as usize).copied();
         for budget in [0, 10, 100, 2000] {
-            let refs = split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT, budget)
+            let refs = split_build(&boxes, &shapes, 4, SPLIT_DEPTH_LIMIT, budget, usize::MAX)
                 .primitive_indices
                 .len();
             assert!(
