@@ -97,7 +97,7 @@ const QUALITIES: [(&str, BuildQuality, &str); 6] = [
     (
         "spatial",
         BuildQuality::Spatial,
-        "whitted's spatial splits with very_slow_build's reinsertion and collapse",
+        "whitted's spatial splits (split build on all cores) with very_slow_build's reinsertion and collapse",
     ),
 ];
 
