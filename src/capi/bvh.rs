@@ -233,7 +233,9 @@ mod build {
     pub const WT_BUILD_QUALITY_VERY_SLOW: WtBuildQuality = 4;
     /// whitted's spatial-split build (the Rust `BuildQuality::Spatial`): a triangle may be
     /// cut between nodes and appear in more than one leaf; the tightest boxes, the slowest
-    /// build. The peer of Embree's `RTC_BUILD_QUALITY_HIGH`.
+    /// build. Its split build runs on the threads of rayon's global pool (all cores unless
+    /// `RAYON_NUM_THREADS` says otherwise), with the same tree on any number of them. The
+    /// peer of Embree's `RTC_BUILD_QUALITY_HIGH`.
     pub const WT_BUILD_QUALITY_SPATIAL: WtBuildQuality = 5;
 
     /// Host side: builds a BVH over `triangles` and `spheres` with obvhs's PLOC builder (by
