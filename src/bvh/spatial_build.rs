@@ -341,8 +341,9 @@ impl Part {
         let (nl, pl) = (left.nodes.len(), left.primitive_indices.len());
         let mut nodes = Vec::with_capacity(1 + nl + right.nodes.len());
         nodes.push(Bvh2Node::new(bounds, 0, 1));
-        // A subtree's node `i` lands at `root` (its root) or `i + shift` (the others); a
-        // leaf's primitives move by `prims`.
+        // A part's root lands at 1 (left) or 2 (right), its node `i >= 1` at `i + shift`:
+        // an inner node's children (never a part's root) move by `shift`, a leaf's
+        // primitives by `prims`.
         let moved = |n: &Bvh2Node, shift: usize, prims: usize| {
             let mut n = *n;
             n.first_index += if n.prim_count == 0 { shift } else { prims } as u32;
