@@ -61,7 +61,7 @@ pub enum BuildQuality {
     /// triangles overlap. The split build runs subtrees of 4096 references or more side by
     /// side on rayon's current pool (the global one unless called inside
     /// `rayon::ThreadPool::install`), and gives the same tree, bit for bit, on any number of
-    /// threads. Builds take 2 to 2.6 times `VerySlow`'s on one thread, 1.1 to 1.6 times on
+    /// threads. Builds take 2 to 3 times `VerySlow`'s on one thread, 1.1 to 1.6 times on
     /// two (docs/performance.md, phases 19 and 22). The peer of Embree's high-quality build.
     Spatial,
 }
