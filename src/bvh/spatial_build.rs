@@ -88,6 +88,7 @@ enum Step {
 /// A built subtree: its nodes, its root first and each pair of children after its parent,
 /// and the slots its leaves name, in the order the serial build makes them (each left
 /// subtree whole before its right sibling).
+#[derive(Default)]
 struct Part {
     nodes: Vec<Bvh2Node>,
     primitive_indices: Vec<u32>,
@@ -314,12 +315,17 @@ struct SpatialBuilder<'a> {
 }
 
 impl Part {
+    /// A subtree whose root, node 0, is still to fill.
+    fn with_root() -> Self {
+        Self {
+            nodes: vec![Bvh2Node::default()],
+            ..Self::default()
+        }
+    }
+
     /// A subtree of one leaf over `refs`, whose boxes' union is `bounds`.
     fn leaf(bounds: Aabb, refs: &[Reference]) -> Self {
-        let mut part = Self {
-            nodes: vec![Bvh2Node::default()],
-            primitive_indices: Vec::new(),
-        };
+        let mut part = Self::with_root();
         part.set_leaf(0, bounds, refs);
         part
     }
@@ -368,10 +374,7 @@ impl Part {
 impl SpatialBuilder<'_> {
     /// Builds the subtree of `task` on this thread: the nodes depth first, left before right.
     fn serial(&self, task: Task) -> Part {
-        let mut part = Part {
-            nodes: vec![Bvh2Node::default()],
-            primitive_indices: Vec::new(),
-        };
+        let mut part = Part::with_root();
         let mut tasks = vec![(0usize, task)];
         while let Some((node, task)) = tasks.pop() {
             match self.step(task) {
@@ -734,10 +737,7 @@ fn split_build(
         root_area: half_area(&bounds_of(&refs)),
     };
     let part = if refs.is_empty() {
-        Part {
-            nodes: Vec::new(),
-            primitive_indices: Vec::new(),
-        }
+        Part::default()
     } else {
         let task = Task {
             refs,
