@@ -749,8 +749,8 @@ unsafe fn segment<const TRUSTED: bool, const N: usize>(
 
 /// The ending of a deferred closest-hit query ([`WideBvh::closest_deferred_in_blocks`]):
 /// `Ok(None)` without a candidate, else the primitive id and hit of the nearest candidate
-/// `$best` on `$ray`, or `$redo` if the ending rejects it. That is a degenerate triangle or a
-/// non-finite point, which may have hidden a farther hit; `$redo` is the query finishing every
+/// `$best` on `$ray`, or `$redo` if the ending rejects it. That is a non-finite point (a
+/// degenerate triangle is never a candidate), which may have hidden a farther hit; `$redo` is the query finishing every
 /// candidate at once, exactly as the block's sequential test does. A macro, so that each query
 /// has it written out: a function taking the redo as a closure cost the watertight queries
 /// 0.3-0.6 % more instructions, one returning an `Option` for the caller to redo 2.2 %
@@ -1917,11 +1917,13 @@ mod tests {
         fn(&Bvh4<'_>, &mut Bvh4Stack, &Ray, &[Triangle4]) -> Result<Option<(u32, Hit)>, BvhError>;
 
     /// The deferred closest hit of `case` equals the exact one (every candidate finished) and
-    /// the sequential scalar loop on 20 000 rays, also when the nearest candidate is a
-    /// degenerate triangle that the finishing rejects: exactly collinear triangles in front
-    /// of a valid one, rays aimed at a point of the collinear segment (the f32 arithmetic
-    /// then often accepts the sliver). The re-run path must run more than 100 times, or the
-    /// test proves nothing about it.
+    /// the sequential scalar loop on 20 000 rays with exactly collinear triangles in front of
+    /// a valid one, rays aimed at a point of the collinear segment (the f32 arithmetic then
+    /// often accepts the sliver). As `Triangle4::new` makes the block, the sliver has no
+    /// normal and is never a candidate: no re-run. With its stored normal's `x` set (a block
+    /// against the invariant, to reach the re-run path), it is a candidate that the finishing
+    /// rejects: the re-run path must run more than 100 times, or the test proves nothing
+    /// about it, and the answers stay the same.
     fn check_deferred_with_slivers(case: DeferredCase) {
         let mut state = case.seed;
         let mut next = move |n: u64| {
@@ -1930,7 +1932,7 @@ mod tests {
             state ^= state << 17;
             (state % n) as f32
         };
-        let (mut reruns, mut hits) = (0, 0);
+        let (mut reruns, mut marked_reruns, mut hits) = (0, 0, 0);
         for _ in 0..20_000 {
             let a = Vec3::new(next(8) - 4.0, next(8) - 4.0, -4.0 - next(4));
             let e = Vec3::new(next(5) - 2.0, next(5) - 2.0, next(3) - 1.0);
@@ -1949,11 +1951,24 @@ mod tests {
             let bvh = Bvh4::new(&nodes, &[0, 1, EMPTY_SLOT, EMPTY_SLOT]);
             let o = Vec3::new(next(7) - 3.0 + 0.37, next(7) - 3.0 + 0.11, 1.0 + next(3));
             let ray = Ray::new(o, (case.aim)(a, e, next(4)) - o);
+            let mut marked = block;
+            marked.n[0][0] = 0.0;
             reruns += ((case.rejected)(&block, &ray) == Some(true)) as usize;
+            marked_reruns += ((case.rejected)(&marked, &ray) == Some(true)) as usize;
             let mut stack = Bvh4Stack::new();
             let got = (case.query)(&bvh, &mut stack, &ray, &[block]);
             let exact = (case.exact)(&bvh, &mut stack, &ray, &[block]);
             assert_eq!(got, exact, "{ray:?}");
+            assert_eq!(
+                (case.query)(&bvh, &mut stack, &ray, &[marked]),
+                got,
+                "{ray:?}"
+            );
+            assert_eq!(
+                (case.exact)(&bvh, &mut stack, &ray, &[marked]),
+                got,
+                "{ray:?}"
+            );
             let mut r = ray;
             let mut want = None;
             for (id, &[x, y, w]) in tris.iter().enumerate() {
@@ -1965,10 +1980,10 @@ mod tests {
             assert_eq!(got, Ok(want), "{ray:?}");
             hits += want.is_some() as usize;
         }
-        eprintln!("{reruns} re-runs, {hits} hits");
+        eprintln!("{reruns} re-runs, {marked_reruns} with the normal's x set, {hits} hits");
         assert!(
-            reruns > 100 && hits > 10_000,
-            "{reruns} re-runs, {hits} hits"
+            reruns == 0 && marked_reruns > 100 && hits > 10_000,
+            "{reruns} re-runs, {marked_reruns} with the normal's x set, {hits} hits"
         );
     }
 

@@ -353,9 +353,11 @@ impl Triangle4 {
     /// the smallest `t` (what the sequential loop keeps) and computes `u, v, w` for it only.
     ///
     /// The candidate's lane and `t` are the ones `closest` reports unless `closest` would
-    /// reject a nearer candidate after its interval test (a degenerate triangle or a
-    /// non-finite point): `finish` then returns `None`, and the caller redoes its query with
-    /// `closest` (see [`Bvh4::closest_triangle_with`](crate::bvh::Bvh4::closest_triangle_with)).
+    /// reject a nearer candidate after its interval test (a non-finite point, or a stored
+    /// normal that is NaN in `y` or `z` only, which no block made by
+    /// [`Triangle4::set_lane`] has; a degenerate triangle is never a candidate): `finish`
+    /// then returns `None`, and the caller redoes its query with `closest` (see
+    /// [`Bvh4::closest_triangle_with`](crate::bvh::Bvh4::closest_triangle_with)).
     ///
     /// The segment is `ray`'s with its end at `t_max` (the nearest hit so far): passed apart
     /// so that a walk does not copy its ray to shrink it.
@@ -530,16 +532,23 @@ impl Triangle4 {
         })
     }
 
-    /// The lanes whose id is not [`EMPTY_SLOT`](crate::bvh::EMPTY_SLOT).
+    /// The lanes a ray can hit: used (id not [`EMPTY_SLOT`](crate::bvh::EMPTY_SLOT)) and with
+    /// a normal (its stored `x` not NaN). [`triangle_hit`] rejects a triangle without one (a
+    /// degenerate triangle, for which [`Triangle4::set_lane`] stores NaN), so leaving such a
+    /// lane out of the tests changes no answer. It spares a degenerate lane that the f32
+    /// arithmetic accepts its rejection at the end: 20 % of the mispredicted branches of the
+    /// bench's single-ray shadow rays on sponza, 14 % on the kitchen, 6 % on the bunny, for
+    /// 0.2-0.6 % more instructions (docs/performance.md, phase 23).
     #[inline(always)]
     pub(crate) fn used_lanes(&self) -> BVec4A {
         let [i0, i1, i2, i3] = self.ids;
+        let nx = Vec4::from_array(self.n[0]);
         BVec4A::new(
             i0 != EMPTY_SLOT,
             i1 != EMPTY_SLOT,
             i2 != EMPTY_SLOT,
             i3 != EMPTY_SLOT,
-        )
+        ) & nx.cmpeq(nx)
     }
 
     /// Bitmasks (bit = lane) of the lanes that [`Self::closest`] ends on the fast path and of
@@ -714,8 +723,11 @@ mod tests {
         assert!(!block.any(&WatertightRay::new(&away), &away));
     }
 
+    /// Lanes that no ray can hit are on neither path: unused lanes, and lanes without a
+    /// normal (a non-finite vertex, or degenerate), which [`triangle_hit`] would reject; the
+    /// others are on at most one.
     #[test]
-    fn non_finite_and_unused_lanes_are_routed_as_the_scalar_test_requires() {
+    fn non_finite_and_unused_lanes_are_left_out() {
         let mut rng = XorShift(0x9E37_79B9_7F4A_7C15);
         let (mut non_finite, mut fallback, mut fast) = (0u32, 0u32, 0u32);
         for _ in 0..50_000 {
@@ -742,15 +754,18 @@ mod tests {
                 if let Some((_, [a, b, c])) = block.lane(lane) {
                     if !(a.is_finite() && b.is_finite() && c.is_finite()) {
                         non_finite += 1;
-                        assert_ne!(fb & bit, 0, "non-finite lane {lane} not in the fallback");
+                        assert_eq!(block.lane_normal(lane), None);
                     }
+                }
+                if block.lane_normal(lane).is_none() {
+                    assert_eq!((f | fb) & bit, 0, "lane {lane} has no normal: {block:?}");
                 }
                 fallback += (fb & bit != 0) as u32;
                 fast += (f & bit != 0) as u32;
             }
         }
-
-        assert!(non_finite > 10_000 && fallback > non_finite && fast > 500);
+        eprintln!("{non_finite} non-finite lanes, {fallback} on the f64 path, {fast} fast");
+        assert!(non_finite > 10_000 && fallback > 5_000 && fast > 500);
     }
 
     /// The bits of a hit: t, u, v, point, normal.
@@ -773,9 +788,11 @@ mod tests {
     /// `closest_deferred` (the nearest fast lane chosen over the set bits, `u, v, w` of the
     /// winner only, blocks with an f64 lane out of line) against `closest` and the sequential
     /// scalar loop: a finished candidate is their hit bit for bit, with its lane; no candidate
-    /// means no hit; an unfinished one is the nearest candidate that `triangle_hit` rejects.
-    /// Stacked copies of one triangle (ties, several fast lanes, shrinking `t_max`), nasty and
-    /// degenerate lanes, partially used blocks.
+    /// means no hit; an unfinished one would be the nearest candidate that `triangle_hit`
+    /// rejects, and there is none: the degenerate lanes, which the f32 arithmetic accepts in
+    /// hundreds of these cases, are no candidates (`used_lanes`). Stacked copies of one
+    /// triangle (ties, several fast lanes, shrinking `t_max`), nasty and degenerate lanes,
+    /// partially used blocks.
     #[test]
     fn closest_deferred_is_closest_bit_for_bit() {
         let mut rng = XorShift(0xD1B5_4A32_D192_ED03);
@@ -897,7 +914,7 @@ mod tests {
                 && fast_only > 30_000
                 && with_fallback > 30_000
                 && finished > 50_000
-                && rejected > 200,
+                && rejected == 0,
             "{multi} {ties} {fast_only} {with_fallback} {finished} {rejected}"
         );
     }

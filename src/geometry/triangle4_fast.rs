@@ -169,9 +169,9 @@ impl Triangle4 {
     /// so that a closest-hit query computes one normal and one point instead of one per
     /// candidate that shrinks `t_max`. The candidate is the first lane of the smallest `t` in
     /// the interval `(ray.t_min, t_max)`: what the sequential loop keeps unless it would
-    /// reject a nearer lane after the interval test (a degenerate triangle or a non-finite
-    /// point), when `finish` returns `None` and the caller redoes its query with
-    /// `closest_fast` (see
+    /// reject a nearer lane after the interval test (a non-finite point; a degenerate
+    /// triangle is never a candidate: [`Triangle4::used_lanes`]), when `finish` returns
+    /// `None` and the caller redoes its query with `closest_fast` (see
     /// [`Bvh4::closest_triangle_fast_with`](crate::bvh::Bvh4::closest_triangle_fast_with)).
     /// For a valid `ray` (the block queries check it once per ray).
     #[inline(always)]
