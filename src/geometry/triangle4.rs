@@ -500,8 +500,9 @@ impl Triangle4 {
         //   normal and the gate is `tt` finite with `|tt| >= MIN_POSITIVE` or `tt == 0`.
         // So the fast lanes and the misses are exactly the scalar ones; the rest (including
         // mixed `N3` lanes whose `det` overflows, a miss for the scalar test) go to f64.
-        // A non-finite vertex (or `v - o` overflowing) makes two edge functions non-finite,
-        // so such a lane always lands in `fallback`, where `ray_triangle_pre` rejects it.
+        // A non-finite vertex leaves its lane without a normal, so out of `used`; `v - o`
+        // overflowing makes two edge functions non-finite, so such a lane always lands in
+        // `fallback`, where `ray_triangle_pre` decides it.
         let min_pos = Vec4::splat(f32::MIN_POSITIVE);
         let n3 =
             eu.abs().min(ev.abs()).min(ew.abs()).cmpge(min_pos) & det.abs().cmplt(Vec4::INFINITY);
