@@ -750,11 +750,11 @@ unsafe fn segment<const TRUSTED: bool, const N: usize>(
 /// The ending of a deferred closest-hit query ([`WideBvh::closest_deferred_in_blocks`]):
 /// `Ok(None)` without a candidate, else the primitive id and hit of the nearest candidate
 /// `$best` on `$ray`, or `$redo` if the ending rejects it. That is a non-finite point (a
-/// degenerate triangle is never a candidate), which may have hidden a farther hit; `$redo` is the query finishing every
-/// candidate at once, exactly as the block's sequential test does. A macro, so that each query
-/// has it written out: a function taking the redo as a closure cost the watertight queries
-/// 0.3-0.6 % more instructions, one returning an `Option` for the caller to redo 2.2 %
-/// (docs/performance.md, phase 15).
+/// degenerate triangle is never a candidate), which may have hidden a farther hit; `$redo` is
+/// the query finishing every candidate at once, exactly as the block's sequential test does.
+/// A macro, so that each query has it written out: a function taking the redo as a closure
+/// cost the watertight queries 0.3-0.6 % more instructions, one returning an `Option` for the
+/// caller to redo 2.2 % (docs/performance.md, phase 15).
 macro_rules! finish_deferred {
     ($best:expr, $ray:expr, $redo:expr) => {{
         let Some((block, d)) = $best else {

@@ -536,10 +536,10 @@ impl Triangle4 {
     /// The lanes a ray can hit: used (id not [`EMPTY_SLOT`](crate::bvh::EMPTY_SLOT)) and with
     /// a normal (its stored `x` not NaN). [`triangle_hit`] rejects a triangle without one (a
     /// degenerate triangle, for which [`Triangle4::set_lane`] stores NaN), so leaving such a
-    /// lane out of the tests changes no answer. It spares a degenerate lane that the f32
-    /// arithmetic accepts its rejection at the end: 20 % of the mispredicted branches of the
-    /// bench's single-ray shadow rays on sponza, 14 % on the kitchen, 6 % on the bunny, for
-    /// 0.2-0.6 % more instructions (docs/performance.md, phase 23).
+    /// lane out of the tests changes no answer, and spares the rejection at the end of a
+    /// degenerate lane that the f32 arithmetic accepts: 20 % of the mispredicted branches of
+    /// the bench's single-ray shadow rays on sponza, 14 % on the kitchen, 6 % on the bunny,
+    /// for 0.2-0.6 % more instructions (docs/performance.md, phase 23).
     #[inline(always)]
     pub(crate) fn used_lanes(&self) -> BVec4A {
         let [i0, i1, i2, i3] = self.ids;
@@ -790,8 +790,8 @@ mod tests {
     /// winner only, blocks with an f64 lane out of line) against `closest` and the sequential
     /// scalar loop: a finished candidate is their hit bit for bit, with its lane; no candidate
     /// means no hit; an unfinished one would be the nearest candidate that `triangle_hit`
-    /// rejects, and there is none: the degenerate lanes, which the f32 arithmetic accepts in
-    /// hundreds of these cases, are no candidates (`used_lanes`). Stacked copies of one
+    /// rejects, and there is none: the degenerate lanes, which the f32 arithmetic accepted in
+    /// more than 200 of these cases, are no candidates (`used_lanes`). Stacked copies of one
     /// triangle (ties, several fast lanes, shrinking `t_max`), nasty and degenerate lanes,
     /// partially used blocks.
     #[test]
