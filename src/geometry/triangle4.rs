@@ -500,7 +500,7 @@ impl Triangle4 {
         //   normal and the gate is `tt` finite with `|tt| >= MIN_POSITIVE` or `tt == 0`.
         // So the fast lanes and the misses are exactly the scalar ones; the rest (including
         // mixed `N3` lanes whose `det` overflows, a miss for the scalar test) go to f64.
-        // A non-finite vertex leaves its lane without a normal, so out of `used`; `v - o`
+        // A non-finite vertex leaves its lane without a normal, so out of `hittable`; `v - o`
         // overflowing makes two edge functions non-finite, so such a lane always lands in
         // `fallback`, where `ray_triangle_pre` decides it.
         let min_pos = Vec4::splat(f32::MIN_POSITIVE);
@@ -508,9 +508,9 @@ impl Triangle4 {
             eu.abs().min(ev.abs()).min(ew.abs()).cmpge(min_pos) & det.abs().cmplt(Vec4::INFINITY);
         let neg_u = eu.is_negative_bitmask();
         let mixed = (neg_u ^ ev.is_negative_bitmask()) | (neg_u ^ ew.is_negative_bitmask());
-        let used = self.used_lanes().bitmask();
-        // The used lanes that are not certain misses; most blocks have none.
-        let open = used & !(n3.bitmask() & mixed);
+        let hittable = self.hittable_lanes().bitmask();
+        // The hittable lanes that are not certain misses; most blocks have none.
+        let open = hittable & !(n3.bitmask() & mixed);
         if open == 0 {
             return None;
         }
@@ -541,7 +541,7 @@ impl Triangle4 {
     /// the bench's single-ray shadow rays on sponza, 14 % on the kitchen, 6 % on the bunny,
     /// for 0.2-0.6 % more instructions (docs/performance.md, phase 23).
     #[inline(always)]
-    pub(crate) fn used_lanes(&self) -> BVec4A {
+    pub(crate) fn hittable_lanes(&self) -> BVec4A {
         let [i0, i1, i2, i3] = self.ids;
         let nx = Vec4::from_array(self.n[0]);
         BVec4A::new(
@@ -728,7 +728,7 @@ mod tests {
     /// normal (a non-finite vertex, or degenerate), which [`triangle_hit`] would reject; the
     /// others are on at most one.
     #[test]
-    fn non_finite_and_unused_lanes_are_left_out() {
+    fn non_finite_and_unhittable_lanes_are_left_out() {
         let mut rng = XorShift(0x9E37_79B9_7F4A_7C15);
         let (mut non_finite, mut fallback, mut fast) = (0u32, 0u32, 0u32);
         for _ in 0..50_000 {
@@ -752,13 +752,14 @@ mod tests {
             assert_eq!((f | fb) & !used, 0, "an unused lane was tested: {block:?}");
             for lane in 0..4 {
                 let bit = 1 << lane;
+                let normal = block.lane_normal(lane);
                 if let Some((_, [a, b, c])) = block.lane(lane) {
                     if !(a.is_finite() && b.is_finite() && c.is_finite()) {
                         non_finite += 1;
-                        assert_eq!(block.lane_normal(lane), None);
+                        assert_eq!(normal, None);
                     }
                 }
-                if block.lane_normal(lane).is_none() {
+                if normal.is_none() {
                     assert_eq!((f | fb) & bit, 0, "lane {lane} has no normal: {block:?}");
                 }
                 fallback += (fb & bit != 0) as u32;
@@ -791,7 +792,7 @@ mod tests {
     /// scalar loop: a finished candidate is their hit bit for bit, with its lane; no candidate
     /// means no hit; an unfinished one would be the nearest candidate that `triangle_hit`
     /// rejects, and there is none: the degenerate lanes, which the f32 arithmetic accepted in
-    /// more than 200 of these cases, are no candidates (`used_lanes`). Stacked copies of one
+    /// more than 200 of these cases, are no candidates (`hittable_lanes`). Stacked copies of one
     /// triangle (ties, several fast lanes, shrinking `t_max`), nasty and degenerate lanes,
     /// partially used blocks.
     #[test]

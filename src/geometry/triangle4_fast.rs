@@ -170,7 +170,7 @@ impl Triangle4 {
     /// candidate that shrinks `t_max`. The candidate is the first lane of the smallest `t` in
     /// the interval `(ray.t_min, t_max)`: what the sequential loop keeps unless it would
     /// reject a nearer lane after the interval test (a non-finite point; a degenerate
-    /// triangle is never a candidate: [`Triangle4::used_lanes`]), when `finish` returns
+    /// triangle is never a candidate: [`Triangle4::hittable_lanes`]), when `finish` returns
     /// `None` and the caller redoes its query with `closest_fast` (see
     /// [`Bvh4::closest_triangle_fast_with`](crate::bvh::Bvh4::closest_triangle_fast_with)).
     /// For a valid `ray` (the block queries check it once per ray).
@@ -202,7 +202,7 @@ impl Triangle4 {
     /// `None` when no used lane is a candidate.
     #[inline(always)]
     fn fast_lanes(&self, ray: &Ray) -> Option<FastLanes> {
-        let used = self.used_lanes();
+        let hittable = self.hittable_lanes();
         let (a, b, c) = (rows(&self.a), rows(&self.b), rows(&self.c));
         // The scalar test's `a, b, c` finite is not tested here: a lane with a non-finite
         // coordinate always fails `det` finite. Such a coordinate makes some component of
@@ -225,7 +225,7 @@ impl Triangle4 {
         // test): that skipped `q`, `v` and their tests (3.6 % fewer instructions), but its
         // branch, taken or not at random, cost more than they do: without it `whitted-mt`
         // runs the bunny's rays 4-7 % faster (docs/performance.md, phase 15).
-        let early = used & det_ok & u_ok;
+        let early = hittable & det_ok & u_ok;
         let q = cross(s, e1);
         let v = dot(d, q) * inv;
         let v_ok = v.cmpge(Vec4::ZERO) & (u + v).cmple(Vec4::ONE);
