@@ -249,6 +249,39 @@ fn run(
     (start.elapsed(), thread_cpu_time() - cpu_start, answers)
 }
 
+/// The host's steal time and the time the CPUs ran or were stolen so far, in clock ticks
+/// summed over every CPU (`/proc/stat`'s `cpu` line; idle and I/O-wait time left out, so
+/// that an idle CPU does not dilute it); `None` where there is no such file. Steal is time a
+/// virtual CPU was ready but the hypervisor ran someone else: more than a few percent during
+/// a run means the cores are shared with other guests, whose switches leave the caches cold.
+fn host_ticks() -> Option<(u64, u64)> {
+    parse_host_ticks(&std::fs::read_to_string("/proc/stat").ok()?)
+}
+
+/// [`host_ticks`] from the text of `/proc/stat`.
+fn parse_host_ticks(stat: &str) -> Option<(u64, u64)> {
+    let line = stat.lines().find(|l| l.starts_with("cpu "))?;
+    let ticks: Vec<u64> = line
+        .split_whitespace()
+        .skip(1)
+        .filter_map(|v| v.parse().ok())
+        .collect();
+    // user nice system idle iowait irq softirq steal (guest time is inside user and nice)
+    let [user, nice, system, _idle, _iowait, irq, softirq, steal] = *ticks.get(..8)? else {
+        return None;
+    };
+    Some((steal, user + nice + system + irq + softirq + steal))
+}
+
+/// Steal time between two [`host_ticks`] readings, in percent of the time the CPUs ran or
+/// were stolen; `None` over fewer than 100 ticks (one CPU-second at the usual 100 Hz), too
+/// few to mean anything.
+fn steal_percent(before: Option<(u64, u64)>, after: Option<(u64, u64)>) -> Option<f64> {
+    let ((s0, t0), (s1, t1)) = (before?, after?);
+    let total = t1.checked_sub(t0).filter(|&t| t >= 100)?;
+    Some(100.0 * s1.saturating_sub(s0) as f64 / total as f64)
+}
+
 /// Per contender: best single-thread time, best all-threads time, single-thread answers,
 /// and whether the all-threads answers equal the single-thread ones.
 struct Timing {
@@ -519,6 +552,7 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
     println!("|---|---|---:|---:|---:|---:|---:|");
 
     let mut rows = Vec::new();
+    let mut steal = Vec::new();
     for (kind, set) in [
         (Kind::Primary, &primary),
         (Kind::Shadow, &shadow),
@@ -527,7 +561,11 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
         if !args.rays.is_empty() && !args.rays.iter().any(|r| r == kind.name()) {
             continue;
         }
+        let ticks = host_ticks();
         let timings = time_all(&contenders, kind, set, threads, args.reps, args.cpu_time);
+        if let Some(p) = steal_percent(ticks, host_ticks()) {
+            steal.push(format!("{} {p:.1} %", kind.name()));
+        }
         let reference = &timings[0];
         for (c, t) in contenders.iter().zip(&timings) {
             let miss = mismatches(&reference.answers, &t.answers);
@@ -565,6 +603,12 @@ fn bench_mesh(name: &str, tris: &[Triangle], args: &Args, threads: usize) -> Vec
                 });
             }
         }
+    }
+    if !steal.is_empty() {
+        println!(
+            "\nHost steal time while timing (of the time the CPUs ran): {}. Above a few percent the cores are shared with other guests and the ratios are a busy host's (docs/performance.md, phase 24).",
+            steal.join(", ")
+        );
     }
     rows
 }
@@ -626,5 +670,32 @@ fn main() {
         if !bad.is_empty() {
             std::process::exit(1);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{parse_host_ticks, steal_percent};
+
+    #[test]
+    fn steal_is_the_eighth_field_of_the_cpu_line() {
+        let stat = "cpu  377967 0 11527 307224 450 0 151 14464 0 0\ncpu0 1 2 3 4 5 6 7 8 0 0\n";
+        // Idle (307 224) and I/O wait (450) left out.
+        let total = 377_967 + 11_527 + 151 + 14_464;
+        assert_eq!(parse_host_ticks(stat), Some((14_464, total)));
+        assert_eq!(parse_host_ticks("cpu0 1 2 3\n"), None);
+        assert_eq!(parse_host_ticks("cpu  1 2 3\n"), None);
+    }
+
+    #[test]
+    fn steal_percent_of_the_ticks_between_two_readings() {
+        assert_eq!(
+            steal_percent(Some((10, 1000)), Some((30, 1200))),
+            Some(10.0)
+        );
+        // Too few ticks to mean anything, a missing reading, a clock that went back.
+        assert_eq!(steal_percent(Some((10, 1000)), Some((30, 1050))), None);
+        assert_eq!(steal_percent(None, Some((30, 1200))), None);
+        assert_eq!(steal_percent(Some((10, 1200)), Some((30, 1000))), None);
     }
 }
