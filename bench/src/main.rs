@@ -253,7 +253,7 @@ fn run(
 /// summed over every CPU (`/proc/stat`'s `cpu` line; idle and I/O-wait time left out, so
 /// that an idle CPU does not dilute it); `None` where there is no such file. Steal is time a
 /// virtual CPU was ready but the hypervisor ran someone else: more than a few percent during
-/// a run means the cores are shared with other guests, whose switches leave the caches cold.
+/// a run means the cores are shared with other guests (docs/performance.md, phase 24).
 fn host_ticks() -> Option<(u64, u64)> {
     parse_host_ticks(&std::fs::read_to_string("/proc/stat").ok()?)
 }
@@ -264,8 +264,8 @@ fn parse_host_ticks(stat: &str) -> Option<(u64, u64)> {
     let ticks: Vec<u64> = line
         .split_whitespace()
         .skip(1)
-        .filter_map(|v| v.parse().ok())
-        .collect();
+        .map(|v| v.parse().ok())
+        .collect::<Option<_>>()?;
     // user nice system idle iowait irq softirq steal (guest time is inside user and nice)
     let [user, nice, system, _idle, _iowait, irq, softirq, steal] = *ticks.get(..8)? else {
         return None;
@@ -685,6 +685,7 @@ mod tests {
         assert_eq!(parse_host_ticks(stat), Some((14_464, total)));
         assert_eq!(parse_host_ticks("cpu0 1 2 3\n"), None);
         assert_eq!(parse_host_ticks("cpu  1 2 3\n"), None);
+        assert_eq!(parse_host_ticks("cpu  1 2 x 4 5 6 7 8\n"), None);
     }
 
     #[test]
