@@ -219,19 +219,24 @@ pub(crate) mod avx {
     #[cfg(target_arch = "x86_64")]
     use core::arch::x86_64::*;
 
-    cpufeatures::new!(cpuid_avx, "avx", "avx2");
+    cpufeatures::new!(cpuid_avx, "avx", "avx2", "bmi1", "bmi2");
 
-    /// Proof that the running CPU (and its OS) supports AVX and AVX2: only [`Avx::detect`] makes one,
-    /// and every [`F8`] is made from one, which is what makes their intrinsics sound.
+    /// Proof that the running CPU (and its OS) supports AVX, AVX2, BMI1 and BMI2 (the
+    /// features every `#[target_feature]` build of the walks enables): only [`Avx::detect`]
+    /// makes one, and every [`F8`] is made from one, which is what makes their intrinsics
+    /// sound.
     #[derive(Clone, Copy)]
     pub(crate) struct Avx(());
 
     impl Avx {
-        /// `Some` when the CPU and OS support AVX and AVX2 (CPUID and XGETBV, read once and
-        /// cached). The 8-lane operations are AVX ones; AVX2 lets the walk splat a register
-        /// across eight lanes in one instruction (`VBROADCASTSS ymm, xmm`), which saves about
-        /// 1 % of a query's instructions (`docs/performance.md`, phase 8), for CPUs from 2013
-        /// on (Haswell, Excavator); older AVX CPUs run the four-lane walk.
+        /// `Some` when the CPU and OS support AVX, AVX2, BMI1 and BMI2 (CPUID and XGETBV,
+        /// read once and cached). The 8-lane operations are AVX ones; AVX2 lets the walk splat
+        /// a register across eight lanes in one instruction (`VBROADCASTSS ymm, xmm`), which
+        /// saves about 1 % of a query's instructions (`docs/performance.md`, phase 8). BMI1 and
+        /// BMI2 are integer instructions only (`BLSR` for the walks' `m &= m - 1`, `SHLX` and
+        /// `SHRX` for shifts by a register), which take 3 % off a packet query's instructions
+        /// and 2 % off a single-ray one's (phase 25); every CPU with AVX2 has them (from 2013
+        /// on: Haswell, Excavator). Other CPUs run the four-lane walk.
         #[inline]
         pub(crate) fn detect() -> Option<Self> {
             cpuid_avx::get().then_some(Self(()))

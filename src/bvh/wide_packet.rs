@@ -212,8 +212,8 @@ impl<const W: usize> ValidWideBvh<'_, W> {
         const { assert!(N >= wide_stack_size(W)) };
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         if let Some(avx) = packet_isa::<W>(self.bvh.nodes.len()) {
-            // SAFETY: `packet_isa` found AVX2 and a non-empty 8-wide tree; the tree is
-            // validated and `N` large enough.
+            // SAFETY: `packet_isa` found AVX2 (with AVX, BMI1 and BMI2) and a non-empty 8-wide
+            // tree; the tree is validated and `N` large enough.
             return unsafe { self.packets_avx::<N>(avx, test, scratch, rays, blocks, out) };
         }
         ray_by_ray(rays, out, false, |ray| {
@@ -250,9 +250,10 @@ impl<const W: usize> ValidWideBvh<'_, W> {
     /// [`ValidWideBvh::packets`] on an AVX2 CPU, for `W == 8`.
     ///
     /// # Safety
-    /// `N >= wide_stack_size(W)` (the token proves AVX2, validation the tree).
+    /// `N >= wide_stack_size(W)` (the token proves AVX2, AVX, BMI1 and BMI2, validation the
+    /// tree).
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx,avx2")]
+    #[target_feature(enable = "avx,avx2,bmi1,bmi2")]
     unsafe fn packets_avx<const N: usize>(
         &self,
         avx: Avx,
@@ -326,7 +327,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
     /// # Safety
     /// [`ValidWideBvh::packets_avx`]'s.
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx,avx2")]
+    #[target_feature(enable = "avx,avx2,bmi1,bmi2")]
     unsafe fn packet_walk<const N: usize>(
         &self,
         avx: Avx,
@@ -426,9 +427,9 @@ impl<const W: usize> ValidWideBvh<'_, W> {
 }
 
 /// The instruction set of the packet walks, if they can take a validated tree of width `W`
-/// with `nodes` nodes: AVX2 (detected at run time, once), 8 wide (the walks' 8×8 matrix of
-/// rays by children) and not empty (an empty tree, an empty scene, has no root for a walk to
-/// read: the single-ray query answers it).
+/// with `nodes` nodes: AVX2 with BMI1 and BMI2 (detected at run time, once), 8 wide (the
+/// walks' 8×8 matrix of rays by children) and not empty (an empty tree, an empty scene, has no
+/// root for a walk to read: the single-ray query answers it).
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[inline(always)]
 pub(super) fn packet_isa<const W: usize>(nodes: usize) -> Option<Avx> {

@@ -601,7 +601,7 @@ impl PacketRay {
 pub(crate) enum Isa {
     /// The target's baseline: SSE2, NEON or scalar.
     Baseline,
-    /// AVX2, which the token proves.
+    /// AVX2 (with AVX, BMI1 and BMI2), which the token proves.
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     Avx(Avx),
 }
@@ -612,7 +612,7 @@ impl Isa {
     pub(crate) fn watertight(self, ray: &Ray) -> WatertightRay {
         match self {
             Isa::Baseline => WatertightRay::new(ray),
-            // SAFETY: the token proves AVX and AVX2.
+            // SAFETY: the token proves AVX, AVX2, BMI1 and BMI2.
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Isa::Avx(avx) => unsafe { watertight_avx(avx, ray) },
         }
@@ -624,22 +624,23 @@ impl Isa {
 /// instructions spare about ten register copies of the SSE2 build. Called from the AVX walk
 /// ([`Isa::watertight`], the closest-hit query's set-up), that build also needs no
 /// `VZEROUPPER` before the call. The same IEEE operations, so the same bits (no FMA: only
-/// `avx` and `avx2` are enabled). Bench rays, callgrind: 0.8-1.1 % fewer instructions on
-/// shadow rays, 0.6-1.0 % on closest-hit rays (docs/performance.md, phase 13).
+/// `avx`, `avx2` and the integer `bmi1` and `bmi2` are enabled). Bench rays, callgrind:
+/// 0.8-1.1 % fewer instructions on shadow rays, 0.6-1.0 % on closest-hit rays
+/// (docs/performance.md, phase 13).
 #[inline(always)]
 fn watertight_setup(ray: &Ray) -> WatertightRay {
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     if let Some(avx) = Avx::detect() {
-        // SAFETY: `detect` found AVX and AVX2 on this CPU.
+        // SAFETY: `detect` found AVX, AVX2, BMI1 and BMI2 on this CPU.
         return unsafe { watertight_avx(avx, ray) };
     }
     WatertightRay::new(ray)
 }
 
 /// [`WatertightRay::new`] compiled for AVX2 (see [`watertight_setup`]); the token proves the
-/// CPU has it.
+/// CPU has it, and the BMI1 and BMI2 the build also enables.
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-#[target_feature(enable = "avx,avx2")]
+#[target_feature(enable = "avx,avx2,bmi1,bmi2")]
 #[inline(never)]
 fn watertight_avx(_: Avx, ray: &Ray) -> WatertightRay {
     WatertightRay::setup(ray)
@@ -958,7 +959,8 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         if W % 8 == 0 && SlabRay8::<W>::takes(ray) {
             if let Some(avx) = Avx::detect() {
-                // SAFETY: `detect` found AVX2 on this CPU; the rest is the caller's contract.
+                // SAFETY: `detect` found AVX, AVX2, BMI1 and BMI2 on this CPU; the rest is the
+                // caller's contract.
                 return unsafe {
                     self.walk_avx::<ORDERED, TRUSTED, N, P, F>(avx, stack, ray, prepare, on_leaf)
                 };
@@ -1009,7 +1011,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
     /// # Safety
     /// [`WideBvh::walk_prepared`]'s.
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx,avx2")]
+    #[target_feature(enable = "avx,avx2,bmi1,bmi2")]
     unsafe fn walk_avx<
         const ORDERED: bool,
         const TRUSTED: bool,
@@ -2096,7 +2098,7 @@ mod tests {
             let (origin, dir) = (v(&mut any), v(&mut any));
             let ray = Ray::segment(origin, dir, any(4), any(5));
             let want = WatertightRay::new(&ray);
-            // SAFETY: `detect` found AVX and AVX2.
+            // SAFETY: `detect` found AVX, AVX2, BMI1 and BMI2.
             let got = unsafe { watertight_avx(avx, &ray) };
             assert_eq!(bits(&got), bits(&want), "{ray:?}");
             valid += u32::from(want.valid);
