@@ -235,8 +235,8 @@ pub(crate) mod avx {
         /// saves about 1 % of a query's instructions (`docs/performance.md`, phase 8). BMI1 and
         /// BMI2 are integer instructions only (`BLSR` for the walks' `m &= m - 1`, `SHLX` and
         /// `SHRX` for shifts by a register), which take 3 % off a packet query's instructions
-        /// and 2 % off a single-ray one's (phase 25); every CPU with AVX2 has them (from 2013
-        /// on: Haswell, Excavator). Other CPUs run the four-lane walk.
+        /// and 2 % off a single-ray one's (phase 25); Intel's and AMD's AVX2 CPUs have them
+        /// all (from 2013 on: Haswell, Excavator). Other CPUs run the four-lane walk.
         #[inline]
         pub(crate) fn detect() -> Option<Self> {
             cpuid_avx::get().then_some(Self(()))
