@@ -212,8 +212,8 @@ impl<const W: usize> ValidWideBvh<'_, W> {
         const { assert!(N >= wide_stack_size(W)) };
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         if let Some(avx) = packet_isa::<W>(self.bvh.nodes.len()) {
-            // SAFETY: `packet_isa` found AVX2 (with AVX, BMI1 and BMI2) and a non-empty 8-wide
-            // tree; the tree is validated and `N` large enough.
+            // SAFETY: `packet_isa` found AVX, AVX2, BMI1 and BMI2 and a non-empty 8-wide tree;
+            // the tree is validated and `N` large enough.
             return unsafe { self.packets_avx::<N>(avx, test, scratch, rays, blocks, out) };
         }
         ray_by_ray(rays, out, false, |ray| {
@@ -250,7 +250,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
     /// [`ValidWideBvh::packets`] on an AVX2 CPU, for `W == 8`.
     ///
     /// # Safety
-    /// `N >= wide_stack_size(W)` (the token proves AVX2, AVX, BMI1 and BMI2, validation the
+    /// `N >= wide_stack_size(W)` (the token proves AVX, AVX2, BMI1 and BMI2, validation the
     /// tree).
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[target_feature(enable = "avx,avx2,bmi1,bmi2")]

@@ -601,7 +601,7 @@ impl PacketRay {
 pub(crate) enum Isa {
     /// The target's baseline: SSE2, NEON or scalar.
     Baseline,
-    /// AVX2 (with AVX, BMI1 and BMI2), which the token proves.
+    /// AVX, AVX2, BMI1 and BMI2, which the token proves.
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     Avx(Avx),
 }
@@ -638,7 +638,7 @@ fn watertight_setup(ray: &Ray) -> WatertightRay {
 }
 
 /// [`WatertightRay::new`] compiled for AVX2 (see [`watertight_setup`]); the token proves the
-/// CPU has it, and the BMI1 and BMI2 the build also enables.
+/// CPU has AVX, AVX2, BMI1 and BMI2, which the build enables.
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[target_feature(enable = "avx,avx2,bmi1,bmi2")]
 #[inline(never)]
