@@ -370,6 +370,22 @@ impl WatertightRay {
 #[cfg_attr(all(test, whitted_no_panic), no_panic::no_panic)]
 #[inline]
 pub fn ray_triangle_pre(pre: &WatertightRay, ray: &Ray, a: Vec3, b: Vec3, c: Vec3) -> Option<Hit> {
+    let (t, uvw) = watertight_barycentrics(pre, ray, a, b, c)?;
+    triangle_hit(ray, t, uvw, [a, b, c])
+}
+
+/// The part of [`ray_triangle_pre`] before its ending ([`triangle_hit`]): `t` and the
+/// barycentrics `(u, v, w)` of a ray that crosses the triangle's plane inside all three
+/// edges, whatever its segment; `None` otherwise (and for what `ray_triangle_pre` rejects
+/// before its ending: an invalid `pre`, a non-finite vertex, `det == 0`).
+#[inline(always)]
+pub(crate) fn watertight_barycentrics(
+    pre: &WatertightRay,
+    ray: &Ray,
+    a: Vec3,
+    b: Vec3,
+    c: Vec3,
+) -> Option<(f32, (f32, f32, f32))> {
     if !pre.valid || !a.is_finite() || !b.is_finite() || !c.is_finite() {
         return None;
     }
@@ -394,7 +410,7 @@ pub fn ray_triangle_pre(pre: &WatertightRay, ray: &Ray, a: Vec3, b: Vec3, c: Vec
         if det.is_normal() && (tt.is_normal() || tt == 0.0) {
             let rcp = 1.0 / det;
             let t = tt * rcp * pre.t_scale;
-            return triangle_hit(ray, t, (ev * rcp, ew * rcp, eu * rcp), [a, b, c]);
+            return Some((t, (ev * rcp, ew * rcp, eu * rcp)));
         }
     }
     // Double-precision fallback (Woop et al., section 3.2): f32 x f32 products are exact in
@@ -418,7 +434,7 @@ pub fn ray_triangle_pre(pre: &WatertightRay, ray: &Ray, a: Vec3, b: Vec3, c: Vec
     let rcp = 1.0 / det;
     let t = (tt * rcp) as f32 * pre.t_scale;
     let (u, v, w) = ((ev * rcp) as f32, (ew * rcp) as f32, (eu * rcp) as f32);
-    triangle_hit(ray, t, (u, v, w), [a, b, c])
+    Some((t, (u, v, w)))
 }
 
 /// Watertight ray/triangle intersection of Woop, Benthin and Wald, "Watertight Ray/Triangle

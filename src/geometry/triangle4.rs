@@ -1,7 +1,8 @@
 //! Four triangles in structure-of-arrays lanes, tested against one ray at once.
 
 use super::triangle::{
-    ray_triangle_pre, triangle_hit_with_normal, triangle_normal, Axis, WatertightRay,
+    ray_triangle_pre, triangle_hit_with_normal, triangle_normal, watertight_barycentrics, Axis,
+    WatertightRay,
 };
 use crate::bvh::EMPTY_SLOT;
 use crate::{Hit, Ray};
@@ -409,20 +410,15 @@ impl Triangle4 {
                     best = Some(Deferred {
                         lane,
                         t: h.t,
-                        uvw: (h.u, h.v, 0.0),
-                        hit: Some(h),
+                        uvw: (0.0, 0.0, 0.0),
+                        exact: true,
                     });
                 }
             } else {
                 let t = lanes.t(lane);
                 if t > r.t_min && t < r.t_max {
                     r.t_max = t;
-                    best = Some(Deferred {
-                        lane,
-                        t,
-                        uvw: lanes.uvw(lane),
-                        hit: None,
-                    });
+                    best = Some(Deferred::pending(lane, t, lanes.uvw(lane)));
                 }
             }
         }
@@ -562,13 +558,20 @@ impl Triangle4 {
 }
 
 /// A nearest-hit candidate of [`Triangle4::closest_deferred`]: its lane and `t`, and either
-/// the finished hit (a fallback lane) or the barycentrics to finish it with.
+/// the barycentrics to finish it with or, for a lane the f64 path decided, a mark that its
+/// ending runs the scalar test again.
+///
+/// It holds no [`Hit`]: with the fallback lane's hit in it (64 bytes), the walks moved each
+/// candidate through a stack copy that the out-of-line fallback's return had put in memory,
+/// its loads wider than the fast path's stores to it (a failed store-to-load forward per
+/// candidate, two in the packet walk).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Deferred {
     pub(crate) lane: usize,
     pub(crate) t: f32,
     uvw: (f32, f32, f32),
-    hit: Option<Hit>,
+    /// The f64 path decided the lane ([`ray_triangle_pre`]): `uvw` is unused.
+    exact: bool,
 }
 
 impl Deferred {
@@ -580,20 +583,43 @@ impl Deferred {
             lane,
             t,
             uvw,
-            hit: None,
+            exact: false,
         }
     }
 
     /// The hit [`Triangle4::closest`] reports for this lane of `block` (the block that made
     /// the candidate), for a `ray` whose interval contains `t`; `None` if [`triangle_hit`]
     /// rejects it.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn finish(&self, block: &Triangle4, ray: &Ray) -> Option<Hit> {
-        if let Some(h) = self.hit {
-            return Some(h);
-        }
+        let (t, uvw) = if self.exact {
+            let [t, u, v, w] = exact_again(block, self.lane, ray);
+            (t, (u, v, w))
+        } else {
+            (self.t, self.uvw)
+        };
+        // After the call: the vertices are not kept in registers across it.
         let (_, tri) = block.lane(self.lane)?;
-        triangle_hit_with_normal(ray, self.t, self.uvw, tri, block.lane_normal(self.lane))
+        triangle_hit_with_normal(ray, t, uvw, tri, block.lane_normal(self.lane))
+    }
+}
+
+/// `t, u, v, w` of a lane the f64 path decided, as [`ray_triangle_pre`] computes them again
+/// (`t` NaN for none), out of line (such lanes are rare). [`Deferred::finish`] then ends it
+/// as a fast lane, with the stored normal, which is `ray_triangle_pre`'s (the invariant of
+/// [`Triangle4::n`]). The same bits as in the block test: the walks' set-up is
+/// `WatertightRay::new(ray)`'s, and the segment only matters to the ending's interval test.
+/// Four floats, so that they come back in registers: a returned `Hit` met the fast lane's
+/// at the ending through memory.
+#[cold]
+#[inline(never)]
+fn exact_again(block: &Triangle4, lane: usize, ray: &Ray) -> [f32; 4] {
+    let Some((_, [a, b, c])) = block.lane(lane) else {
+        return [f32::NAN; 4];
+    };
+    match watertight_barycentrics(&WatertightRay::new(ray), ray, a, b, c) {
+        Some((t, (u, v, w))) => [t, u, v, w],
+        None => [f32::NAN; 4],
     }
 }
 
@@ -794,12 +820,13 @@ mod tests {
     /// rejects, and there is none: the degenerate lanes, which the f32 arithmetic accepted in
     /// more than 200 of these cases, are no candidates (`hittable_lanes`). Stacked copies of one
     /// triangle (ties, several fast lanes, shrinking `t_max`), nasty and degenerate lanes,
-    /// partially used blocks.
+    /// partially used blocks. More than 5 000 winners are lanes the f64 path decided, whose
+    /// ending runs the scalar test again (7 048 with this seed).
     #[test]
     fn closest_deferred_is_closest_bit_for_bit() {
         let mut rng = XorShift(0xD1B5_4A32_D192_ED03);
         let (mut multi, mut ties, mut finished, mut rejected) = (0, 0, 0, 0);
-        let (mut fast_only, mut with_fallback) = (0, 0);
+        let (mut fast_only, mut with_fallback, mut exact) = (0, 0, 0);
         for i in 0..200_000 {
             let mut dyadic = || ((rng.next() >> 8) % 64) as f32 / 8.0 - 4.0;
             let mut dvec = || Vec3::new(dyadic(), dyadic(), dyadic());
@@ -892,6 +919,7 @@ mod tests {
                     }
                 }
             }
+            exact += d.exact as u32;
             match d.finish(&block, &ray) {
                 Some(h) => {
                     finished += 1;
@@ -916,8 +944,9 @@ mod tests {
                 && fast_only > 30_000
                 && with_fallback > 30_000
                 && finished > 50_000
+                && exact > 5_000
                 && rejected == 0,
-            "{multi} {ties} {fast_only} {with_fallback} {finished} {rejected}"
+            "{multi} {ties} {fast_only} {with_fallback} {finished} {exact} {rejected}"
         );
     }
 }
