@@ -384,7 +384,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                     while m != 0 {
                         let r = (m.trailing_zeros() as usize) & (PACKET - 1);
                         m &= m - 1;
-                        let h = rays[r].test::<W>(avx, node, &rows);
+                        let h = rays[r].test::<W>(avx, node, rows);
                         hits |= u64::from(h) << (8 * r);
                         any |= h;
                     }

@@ -419,9 +419,12 @@ impl<const W: usize> ValidWideBvh<'_, W> {
             ..
         } = scratch;
         let nodes = self.bvh.nodes;
-        // Each ray's entry and exit rows (its octant's), looked up once per walk. (Copied
-        // into the scratch at the set-up instead, they were built on the stack and read back
-        // before those stores had landed: two failed store-to-load forwards per ray.)
+        // Each ray's entry and exit rows (its octant's), as a reference into the static
+        // table, looked up once per walk. (Copied into the scratch at the set-up instead,
+        // they were built on the stack and read back before those stores had landed: two
+        // failed store-to-load forwards per ray. Copied into an array here, they cost about
+        // 90 instructions a walk, and each ray's box test 2 more for the array's 48-byte
+        // stride: docs/performance.md, phase 26.)
         let rows: [_; PACKET] = core::array::from_fn(|r| rays[r].rows::<W>());
         let mut len = 0usize;
         // The root (`nodes` is not empty), with every ray.
@@ -486,7 +489,7 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                     while m != 0 {
                         let r = (m.trailing_zeros() as usize) & (PACKET - 1);
                         m &= m - 1;
-                        let (t0, t1) = rays[r].test_lanes::<W>(avx, node, &rows[r], c.t_far[r]);
+                        let (t0, t1) = rays[r].test_lanes::<W>(avx, node, rows[r], c.t_far[r]);
                         let h = t0.le_mask(t1);
                         hits |= u64::from(h) << (8 * r);
                         any |= h;

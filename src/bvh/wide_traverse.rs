@@ -287,6 +287,21 @@ impl<const W: usize> OctantRows<W> {
     fn of(octant: usize) -> ([RowOffset<W>; 3], [RowOffset<W>; 3]) {
         Self::TABLE.get(octant).copied().unwrap_or(Self::TABLE[0])
     }
+
+    /// [`OctantRows::TABLE`] as [`PacketRows`].
+    const PACKET: [PacketRows<W>; 8] = {
+        let mut rows = [PacketRows {
+            entry: [RowOffset::new(0); 3],
+            exit: [RowOffset::new(0); 3],
+        }; 8];
+        let mut octant = 0;
+        while octant < 8 {
+            let (entry, exit) = Self::TABLE[octant];
+            rows[octant] = PacketRows { entry, exit };
+            octant += 1;
+        }
+        rows
+    };
 }
 
 impl<L: Lanes, const W: usize> SlabRay<L, W> {
@@ -534,14 +549,14 @@ impl PacketRay {
         }
     }
 
-    /// The entry and exit rows of this ray's octant, which every ray of a packet walk
-    /// shares ([`PacketRay::test`]).
+    /// The entry and exit rows of this ray's octant (in a static table), which every ray of
+    /// an occlusion packet walk shares ([`PacketRay::test`]).
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[inline(always)]
-    pub(super) fn rows<const W: usize>(&self) -> PacketRows<W> {
+    pub(super) fn rows<const W: usize>(&self) -> &'static PacketRows<W> {
         // `octant` is below 8 (`octant()`'s three bits): the mask spares the check.
-        let (entry, exit) = OctantRows::<W>::of(self.octant & 7);
-        PacketRows { entry, exit }
+        let table: &'static [PacketRows<W>; 8] = &OctantRows::<W>::PACKET;
+        &table[self.octant & 7]
     }
 
     /// The bitmask of `node`'s children whose boxes this ray's segment overlaps: exactly
