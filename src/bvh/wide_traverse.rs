@@ -2260,7 +2260,7 @@ mod tests {
                 assert_eq!((mask8, t8.map(f32::to_bits)), (mask, t0.map(f32::to_bits)));
                 // A packet ray's test too.
                 let packet = PacketRay::new::<8>(&ray);
-                assert_eq!(packet.test::<8>(avx, &node, &packet.rows::<8>()), mask);
+                assert_eq!(packet.test::<8>(avx, &node, packet.rows::<8>()), mask);
             }
             let expected = ray_aabb(
                 origin,
@@ -2375,12 +2375,12 @@ mod tests {
             // A closest-hit walk's shrunk far bound as well as the ray's own.
             let shrunk = far_bound(0.3 * ray.t_max.min(1e3));
             for node in nodes.iter() {
-                let mask = packet.test::<8>(avx, node, &rows);
+                let mask = packet.test::<8>(avx, node, rows);
                 assert_eq!(mask, eight.test(node, t_far).0, "{ray:?}");
                 assert_eq!(mask, four.test(node, t_far).0, "{ray:?}");
                 hits += mask.count_ones() as usize;
                 for t in [t_far, shrunk] {
-                    let (t0, t1) = packet.test_lanes::<8>(avx, node, &rows, t);
+                    let (t0, t1) = packet.test_lanes::<8>(avx, node, rows, t);
                     let (want, want_entries) = eight.test(node, t);
                     assert_eq!(t0.le_mask(t1), want, "{ray:?}");
                     let entries = t0.to_array().map(f32::to_bits);
