@@ -525,11 +525,14 @@ impl<const W: usize> ValidWideBvh<'_, W> {
                         let mut hand = at(slot_index::<W>(any.trailing_zeros()));
                         let mut rest = any & (any - 1);
                         while rest != 0 {
-                            let mut p = at(slot_index::<W>(rest.trailing_zeros()));
+                            let next = at(slot_index::<W>(rest.trailing_zeros()));
                             rest &= rest - 1;
-                            if p.t_entry < hand.t_entry {
-                                core::mem::swap(&mut p, &mut hand);
-                            }
+                            // Conditional moves, not a branch: which of the two is nearer
+                            // is close to a coin toss (a branch here mispredicted 41 % of the
+                            // time; docs/performance.md, phase 26).
+                            let nearer = next.t_entry < hand.t_entry;
+                            let p = core::hint::select_unpredictable(nearer, hand, next);
+                            hand = core::hint::select_unpredictable(nearer, next, hand);
                             // Below every pending sibling with `t_entry <=` its own.
                             let mut k = len;
                             while k > base {
