@@ -361,7 +361,7 @@ impl<L: Lanes, const W: usize> SlabRay<L, W> {
     /// skips its test per node: the test is the same, one branch shorter.
     #[inline(always)]
     fn test_groups<const PAD: bool>(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
-        const { assert!(W % 4 == 0 && W > 0 && W <= 32) };
+        const { assert!(W.is_multiple_of(4) && W > 0 && W <= 32) };
         let mut mask = 0u32;
         let mut t_entry = [0.0f32; W];
         for group in 0..W / L::LANES {
@@ -483,7 +483,7 @@ impl<const W: usize> SlabTest<W> for SlabRay8<W> {
     /// multiple of 8).
     #[inline(always)]
     fn test(&self, node: &WideNode<W>, t_far: f32) -> (u32, [f32; W]) {
-        if W % 8 != 0 {
+        if !W.is_multiple_of(8) {
             return self.quad.test_groups::<true>(node, t_far);
         }
         self.wide.test_groups::<false>(node, t_far)
@@ -972,7 +972,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         on_leaf: F,
     ) -> Result<bool, BvhError> {
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        if W % 8 == 0 && SlabRay8::<W>::takes(ray) {
+        if W.is_multiple_of(8) && SlabRay8::<W>::takes(ray) {
             if let Some(avx) = Avx::detect() {
                 // SAFETY: `detect` found AVX, AVX2, BMI1 and BMI2 on this CPU; the rest is the
                 // caller's contract.
@@ -1386,7 +1386,7 @@ impl<'a, const W: usize> WideBvh<'a, W> {
         count: u32,
         blocks: &[Triangle4],
     ) -> Result<&[Triangle4], BvhError> {
-        if first % 4 != 0 || count % 4 != 0 {
+        if !first.is_multiple_of(4) || !count.is_multiple_of(4) {
             return Err(BvhError::LeafOutOfRange);
         }
         let start = (first / 4) as usize;
@@ -2108,7 +2108,13 @@ mod tests {
         let mut random = move || f32::from_bits((next() >> 32) as u32);
         let mut valid = 0u32;
         for i in 0..100_000u32 {
-            let mut any = |k: u32| if (i + k) % 3 == 0 { random() } else { pick() };
+            let mut any = |k: u32| {
+                if (i + k).is_multiple_of(3) {
+                    random()
+                } else {
+                    pick()
+                }
+            };
             let v = |a: &mut dyn FnMut(u32) -> f32| Vec3::new(a(1), a(2), a(3));
             let (origin, dir) = (v(&mut any), v(&mut any));
             let ray = Ray::segment(origin, dir, any(4), any(5));
@@ -2133,7 +2139,13 @@ mod tests {
         let mut bits = move || f32::from_bits((next() >> 32) as u32);
         let (mut taken, mut octants) = (0u32, [0u32; 8]);
         for i in 0..200_000 {
-            let mut any = |k: u32| if (i + k) % 2 == 0 { pick() } else { bits() };
+            let mut any = |k: u32| {
+                if (i + k).is_multiple_of(2) {
+                    pick()
+                } else {
+                    bits()
+                }
+            };
             let t = any(0);
             assert_eq!(
                 far_bound(t).to_bits(),

@@ -852,7 +852,7 @@ mod tests {
                     _ => base.map(|v| v + Vec3::Z * dz[k % dz.len()]),
                 };
                 block.set_lane(lane, lane as u32 + 100, tri);
-                if rng.next() % 8 == 0 {
+                if rng.next().is_multiple_of(8) {
                     block.ids[lane] = u32::MAX;
                 }
             }

@@ -98,7 +98,7 @@ fn leaf4<'b, const W: usize>(
     count: u32,
 ) -> Result<(&'b [u32], &'b [Triangle4]), BvhError> {
     let w = BVH4_WIDTH as u32;
-    if first % w != 0 || count % w != 0 {
+    if !first.is_multiple_of(w) || !count.is_multiple_of(w) {
         return Err(BvhError::LeafOutOfRange);
     }
     let start = first as usize;

@@ -198,7 +198,7 @@ impl<const W: usize> SceneWideBvh<'_, W> {
     /// The block layout check of [`Scene::prepare`] (after [`WideBvh::validate`]).
     pub(crate) fn validate_blocks(&self, triangles: &[Triangle]) -> Result<(), BvhError> {
         let slots = self.bvh.primitive_indices;
-        if slots.len() % BVH4_WIDTH != 0
+        if !slots.len().is_multiple_of(BVH4_WIDTH)
             || slots.len() / BVH4_WIDTH != self.triangle_blocks.len()
             || self.bvh.nodes.iter().any(|n| {
                 n.child
