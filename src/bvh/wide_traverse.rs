@@ -258,24 +258,26 @@ struct OctantRows<const W: usize>;
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 impl<const W: usize> OctantRows<W> {
-    #[allow(clippy::type_complexity)]
-    const TABLE: [([RowOffset<W>; 3], [RowOffset<W>; 3]); 8] = {
-        let mut table = [([RowOffset::new(0); 3], [RowOffset::new(0); 3]); 8];
+    const TABLE: [PacketRows<W>; 8] = {
+        let mut table = [PacketRows {
+            entry: [RowOffset::new(0); 3],
+            exit: [RowOffset::new(0); 3],
+        }; 8];
         let mut octant = 0;
         while octant < 8 {
             let (nx, ny, nz) = (3 * (octant & 1), 3 * ((octant >> 1) & 1), 3 * (octant >> 2));
-            table[octant] = (
-                [
+            table[octant] = PacketRows {
+                entry: [
                     RowOffset::new(nx),
                     RowOffset::new(1 + ny),
                     RowOffset::new(2 + nz),
                 ],
-                [
+                exit: [
                     RowOffset::new(3 - nx),
                     RowOffset::new(4 - ny),
                     RowOffset::new(5 - nz),
                 ],
-            );
+            };
             octant += 1;
         }
         table
@@ -285,23 +287,9 @@ impl<const W: usize> OctantRows<W> {
     /// other value, which [`octant`] never gives).
     #[inline(always)]
     fn of(octant: usize) -> ([RowOffset<W>; 3], [RowOffset<W>; 3]) {
-        Self::TABLE.get(octant).copied().unwrap_or(Self::TABLE[0])
+        let rows = Self::TABLE.get(octant).copied().unwrap_or(Self::TABLE[0]);
+        (rows.entry, rows.exit)
     }
-
-    /// [`OctantRows::TABLE`] as [`PacketRows`].
-    const PACKET: [PacketRows<W>; 8] = {
-        let mut rows = [PacketRows {
-            entry: [RowOffset::new(0); 3],
-            exit: [RowOffset::new(0); 3],
-        }; 8];
-        let mut octant = 0;
-        while octant < 8 {
-            let (entry, exit) = Self::TABLE[octant];
-            rows[octant] = PacketRows { entry, exit };
-            octant += 1;
-        }
-        rows
-    };
 }
 
 impl<L: Lanes, const W: usize> SlabRay<L, W> {
@@ -514,7 +502,7 @@ pub(super) struct PacketRay {
     pub(super) t_far: f32,
 }
 
-/// The node rows of a packet's octant ([`PacketRay::rows`]).
+/// The node rows of an octant ([`OctantRows::TABLE`], [`PacketRay::rows`]).
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[derive(Clone, Copy)]
 pub(super) struct PacketRows<const W: usize> {
@@ -555,7 +543,7 @@ impl PacketRay {
     #[inline(always)]
     pub(super) fn rows<const W: usize>(&self) -> &'static PacketRows<W> {
         // `octant` is below 8 (`octant()`'s three bits): the mask spares the check.
-        let table: &'static [PacketRows<W>; 8] = &OctantRows::<W>::PACKET;
+        let table: &'static [PacketRows<W>; 8] = &OctantRows::<W>::TABLE;
         &table[self.octant & 7]
     }
 
